@@ -1,0 +1,166 @@
+"""Seed generators: lattices, jitter, Poisson-disk sampling, conforming rows, Lloyd.
+
+Every generator returns a plain (N, d) float array. Random ones take ``seed`` (an int
+or a numpy Generator) so that a mesh is reproducible.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from .errors import GeometryError
+from .tessellation import as_convex_polygon, voronoi_2d
+
+
+def _rng(seed) -> np.random.Generator:
+    return seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
+
+
+def _box(lower, upper) -> tuple[np.ndarray, np.ndarray]:
+    lo, hi = np.atleast_1d(np.asarray(lower, float)), np.atleast_1d(np.asarray(upper, float))
+    if lo.shape != hi.shape or lo.ndim != 1 or np.any(hi <= lo):
+        raise GeometryError(f"box: need lower < upper in every axis, got {lo.tolist()} and {hi.tolist()}")
+    return lo, hi
+
+
+def _spacing(spacing, lo, hi) -> float:
+    d = float(spacing)
+    if not np.isfinite(d) or d <= 0:
+        raise GeometryError(f"spacing must be > 0, got {spacing!r}")
+    if d > float(np.min(hi - lo)):
+        raise GeometryError(
+            f"spacing {d:g} is larger than the domain's smallest side {float(np.min(hi - lo)):g}"
+        )
+    return d
+
+
+def lattice(lower, upper, spacing: float) -> np.ndarray:
+    """Cell-centred square (2D) or cubic (3D) lattice filling the box.
+
+    The count per axis is ``round(side / spacing)``, so the actual spacing is the side
+    divided by that count (exactly ``spacing`` when it divides the side).
+    """
+    lo, hi = _box(lower, upper)
+    d = _spacing(spacing, lo, hi)
+    counts = np.maximum(np.rint((hi - lo) / d).astype(int), 1)
+    axes = [lo[k] + (np.arange(c) + 0.5) * (hi[k] - lo[k]) / c for k, c in enumerate(counts)]
+    grid = np.meshgrid(*axes, indexing="ij")
+    return np.column_stack([g.ravel() for g in grid])
+
+
+def jitter(points, spacing: float, amplitude: float, seed=None) -> np.ndarray:
+    """Move each point uniformly within +-``amplitude * spacing`` along every axis."""
+    amp = float(amplitude)
+    if not 0 <= amp < 0.5:
+        raise GeometryError(f"jitter amplitude must be in [0, 0.5), got {amplitude!r}")
+    p = np.asarray(points, dtype=float)
+    return p + _rng(seed).uniform(-amp * spacing, amp * spacing, p.shape)
+
+
+def poisson_disk(lower, upper, radius: float, seed=None) -> np.ndarray:
+    """Poisson-disk sample of the box (no two points closer than ``radius``).
+
+    Uses :class:`scipy.stats.qmc.PoissonDisk`; the samples keep ``radius/2`` from the
+    box sides so that their cells are not slivers.
+    """
+    from scipy.stats import qmc
+
+    lo, hi = _box(lower, upper)
+    r = _spacing(radius, lo, hi)
+    inner_lo, inner_hi = lo + 0.5 * r, hi - 0.5 * r
+    engine = qmc.PoissonDisk(
+        d=len(lo), radius=r, l_bounds=inner_lo, u_bounds=inner_hi, rng=_rng(seed)
+    )
+    return engine.fill_space()
+
+
+def circle_rings(center, radius: float, spacing: float, inner: int = 0, outer: int = 0) -> np.ndarray:
+    """Seeds on the circle r = ``radius`` and on rings ``spacing`` apart around it.
+
+    Ring k (from ``-inner`` to ``outer``) has radius ``radius + k * spacing`` and
+    ``round(2 pi r / spacing)`` equally spaced seeds; alternate rings are staggered by
+    half a step, so that the cells between them are close to regular.
+    """
+    R, d = float(radius), float(spacing)
+    if R <= 0 or d <= 0:
+        raise GeometryError(f"circle_rings: radius and spacing must be > 0, got {radius!r}, {spacing!r}")
+    if inner * d >= R:
+        raise GeometryError(f"circle_rings: {inner} inner rings of spacing {d:g} do not fit in radius {R:g}")
+    rings = []
+    for k in range(-int(inner), int(outer) + 1):
+        r = R + k * d
+        m = max(int(round(2 * np.pi * r / d)), 3)
+        phase = (0.5 * (k % 2) + np.arange(m)) * 2 * np.pi / m
+        rings.append(np.column_stack([r * np.cos(phase), r * np.sin(phase)]))
+    return np.vstack(rings) + np.asarray(center, float)[None, :]
+
+
+def rectangle_rows(lower, upper, spacing: float, offsets=(0.0,)) -> np.ndarray:
+    """Seeds on the sides of a rectangle and on rows parallel to them.
+
+    For each offset o the rectangle shrunk by o (o > 0 inside, o < 0 outside) gets
+    seeds on its perimeter, about ``spacing`` apart, corners included.
+    """
+    lo, hi = _box(lower, upper)
+    d = float(spacing)
+    rows = []
+    for o in offsets:
+        a, b = lo + o, hi - o
+        if np.any(b <= a):
+            raise GeometryError(f"rectangle_rows: offset {o:g} leaves no rectangle")
+        nx = max(int(round((b[0] - a[0]) / d)), 1)
+        ny = max(int(round((b[1] - a[1]) / d)), 1)
+        x = np.linspace(a[0], b[0], nx + 1)
+        y = np.linspace(a[1], b[1], ny + 1)[1:-1]
+        rows.append(np.column_stack([x, np.full_like(x, a[1])]))
+        rows.append(np.column_stack([x, np.full_like(x, b[1])]))
+        rows.append(np.column_stack([np.full_like(y, a[0]), y]))
+        rows.append(np.column_stack([np.full_like(y, b[0]), y]))
+    return np.vstack(rows)
+
+
+def inside_polygon(points, polygon, margin: float = 0.0) -> np.ndarray:
+    """Mask of points at least ``margin`` inside a convex polygon."""
+    poly = as_convex_polygon(polygon)
+    edge = np.roll(poly, -1, axis=0) - poly
+    normal = np.column_stack([edge[:, 1], -edge[:, 0]])
+    normal /= np.linalg.norm(normal, axis=1, keepdims=True)
+    gap = np.einsum("ij,ij->i", normal, poly)[None, :] - np.asarray(points) @ normal.T
+    return np.all(gap > margin, axis=1)
+
+
+def combine(conforming, fill, clearance: float) -> tuple[np.ndarray, np.ndarray]:
+    """Join conforming seeds with fill seeds, dropping fill seeds within ``clearance``.
+
+    Returns the seeds (conforming first) and a mask that marks the conforming ones,
+    ready to be held fixed by :func:`lloyd`.
+    """
+    conforming = np.asarray(conforming, float)
+    fill = np.asarray(fill, float)
+    if len(conforming):
+        dist, _ = cKDTree(conforming).query(fill)
+        fill = fill[dist >= clearance]
+    seeds = np.vstack([conforming, fill])
+    fixed = np.zeros(len(seeds), dtype=bool)
+    fixed[: len(conforming)] = True
+    return seeds, fixed
+
+
+def lloyd(seeds, polygon, iterations: int, fixed=None) -> np.ndarray:
+    """Centroidal Voronoi relaxation: move each free seed to its cell's centroid.
+
+    Parameters
+    ----------
+    seeds : (N, 2) array_like
+    polygon : convex domain the cells are clipped to.
+    iterations : number of Lloyd steps.
+    fixed : (N,) bool mask of seeds that stay where they are (conforming rows).
+    """
+    if int(iterations) < 0:
+        raise GeometryError(f"lloyd iterations must be >= 0, got {iterations!r}")
+    p = np.asarray(seeds, dtype=float).copy()
+    move = np.ones(len(p), bool) if fixed is None else ~np.asarray(fixed, bool)
+    for _ in range(int(iterations)):
+        p[move] = voronoi_2d(p, polygon).centroids[move]
+    return p

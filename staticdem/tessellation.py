@@ -1,0 +1,376 @@
+"""Voronoi tessellations clipped to a convex domain, as flat polygon arrays.
+
+The clipped diagram is computed exactly by mirroring: every seed near a side of the
+(convex) domain is reflected across that side, and one unclipped Qhull call is made on
+seeds and mirrors together. For a point of the domain a mirror is never nearer than
+its original, so each original cell is its Voronoi cell cut by the sides; the ridge
+between a seed and its own mirror is the cell's face on the domain boundary.
+
+Only the Qhull call itself iterates in compiled code; everything after it is numpy.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from itertools import chain
+
+import numpy as np
+from scipy.spatial import QhullError, Voronoi, cKDTree
+
+from .errors import GeometryError
+
+#: Seeds closer than this fraction of the mean spacing are near-duplicates.
+DUPLICATE_FRACTION = 1e-6
+#: Faces smaller than this fraction of the median face are dropped as degenerate
+#: (four co-circular seeds of a regular lattice give zero-length ridges).
+DEGENERATE_FACE_FRACTION = 1e-10
+#: Seeds this many mean spacings from a side are mirrored across it; a wider band is
+#: tried only when the cells of the narrower one do not tile the domain.
+MIRROR_CUTOFFS = np.array([4.0, 16.0, np.inf])
+
+
+@dataclass(frozen=True)
+class Tessellation2D:
+    """A 2D Voronoi tessellation clipped to a convex polygon.
+
+    Attributes
+    ----------
+    seeds : (N, 2) generators.
+    vertices : (V, 2) Voronoi vertices.
+    edges : (E, 2) vertex indices of each cell edge.
+    edge_cells : (E, 2) the two cells of each edge; -1 in column 1 for a boundary edge.
+    cell_ptr, cell_vertices : the counter-clockwise vertex ring of each cell, in CSR
+        layout: cell ``i`` is ``cell_vertices[cell_ptr[i]:cell_ptr[i + 1]]``.
+    n_dropped : number of degenerate (zero-length) edges that were dropped.
+    """
+
+    seeds: np.ndarray
+    vertices: np.ndarray
+    edges: np.ndarray
+    edge_cells: np.ndarray
+    cell_ptr: np.ndarray
+    cell_vertices: np.ndarray
+    n_dropped: int = 0
+
+    @property
+    def areas(self) -> np.ndarray:
+        """Cell areas, from the triangles (seed, v_k, v_k+1)."""
+        return _fan_area_centroid(self)[0]
+
+    @property
+    def centroids(self) -> np.ndarray:
+        """Cell centroids (used by Lloyd relaxation)."""
+        return _fan_area_centroid(self)[1]
+
+
+@dataclass(frozen=True)
+class Tessellation3D:
+    """A 3D Voronoi tessellation clipped to a box, as polygon faces.
+
+    Attributes
+    ----------
+    seeds : (N, 3) generators.
+    vertices : (V, 3) Voronoi vertices.
+    face_ptr, face_vertices : the ordered vertex ring of each face (CSR layout).
+    face_cells : (F, 2) the two cells of each face; -1 in column 1 for a boundary face.
+    n_dropped : number of degenerate faces that were dropped.
+    """
+
+    seeds: np.ndarray
+    vertices: np.ndarray
+    face_ptr: np.ndarray
+    face_vertices: np.ndarray
+    face_cells: np.ndarray
+    n_dropped: int = 0
+
+
+def polygon_area(polygon: np.ndarray) -> float:
+    """Signed area of a polygon given as (k, 2) vertices (positive counter-clockwise)."""
+    x, y = polygon[:, 0], polygon[:, 1]
+    return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
+
+
+def as_convex_polygon(polygon) -> np.ndarray:
+    """Validate a convex polygon and return it counter-clockwise as (k, 2) floats."""
+    poly = np.asarray(polygon, dtype=float)
+    if poly.ndim != 2 or poly.shape[1] != 2 or len(poly) < 3:
+        raise GeometryError(f"domain polygon must be a (k >= 3, 2) array, got shape {poly.shape}")
+    if not np.all(np.isfinite(poly)):
+        raise GeometryError("domain polygon has a non-finite vertex")
+    if polygon_area(poly) < 0:
+        poly = poly[::-1]
+    edge = np.roll(poly, -1, axis=0) - poly
+    turn = edge[:, 0] * np.roll(edge[:, 1], -1) - edge[:, 1] * np.roll(edge[:, 0], -1)
+    scale = float(np.max(np.abs(edge))) ** 2
+    if np.any(turn <= 1e-12 * scale):
+        raise GeometryError("domain polygon must be convex with no repeated or collinear vertices")
+    return poly
+
+
+def _halfplanes(poly: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Outward unit normals and offsets of the sides: inside is ``x . n <= c``."""
+    edge = np.roll(poly, -1, axis=0) - poly
+    normal = np.column_stack([edge[:, 1], -edge[:, 0]])
+    normal /= np.linalg.norm(normal, axis=1, keepdims=True)
+    return normal, np.einsum("ij,ij->i", normal, poly)
+
+
+def check_seeds(seeds: np.ndarray, normals: np.ndarray, offsets: np.ndarray, dim: int) -> float:
+    """Validate seeds against a convex domain; return the mean spacing.
+
+    Raises
+    ------
+    GeometryError
+        For a wrong shape, a non-finite seed, a seed outside (or on) the boundary,
+        or two seeds closer than ``DUPLICATE_FRACTION`` of the mean spacing.
+    """
+    if seeds.ndim != 2 or seeds.shape[1] != dim:
+        raise GeometryError(f"seeds must be an (N, {dim}) array, got shape {seeds.shape}")
+    if len(seeds) < 2:
+        raise GeometryError(f"seeds: need at least 2 seeds, got {len(seeds)}")
+    if not np.all(np.isfinite(seeds)):
+        bad = int(np.flatnonzero(~np.all(np.isfinite(seeds), axis=1))[0])
+        raise GeometryError(f"seeds: seed {bad} is not finite")
+    gap = offsets[None, :] - seeds @ normals.T
+    extent = float(np.max(np.ptp(seeds, axis=0))) or 1.0
+    outside = np.flatnonzero(np.min(gap, axis=1) <= 1e-12 * extent)
+    if outside.size:
+        i = int(outside[0])
+        raise GeometryError(
+            f"seeds: {outside.size} seed(s) outside or on the domain boundary, "
+            f"first is seed {i} at {np.round(seeds[i], 12).tolist()}"
+        )
+    tree = cKDTree(seeds)
+    dist, _ = tree.query(seeds, k=2)
+    spacing = float(np.mean(dist[:, 1]))
+    pairs = tree.query_pairs(DUPLICATE_FRACTION * spacing, output_type="ndarray")
+    if len(pairs):
+        i, j = (int(v) for v in pairs[0])
+        raise GeometryError(
+            f"seeds: {len(pairs)} near-duplicate pair(s) closer than "
+            f"{DUPLICATE_FRACTION:g} of the spacing, first seeds {i} and {j} "
+            f"({float(np.linalg.norm(seeds[i] - seeds[j])):.3g} apart)"
+        )
+    return spacing
+
+
+def _mirrors(seeds, normals, offsets, cutoff):
+    """Reflect the seeds within ``cutoff`` of each side across that side."""
+    gap = offsets[None, :] - seeds @ normals.T  # (N, sides) distance to each side
+    owner, side = np.nonzero(gap <= cutoff)
+    images = seeds[owner] + 2.0 * gap[owner, side][:, None] * normals[side]
+    return images, owner
+
+
+def _qhull(points: np.ndarray) -> Voronoi:
+    try:
+        return Voronoi(points)
+    except QhullError as exc:  # a raw Qhull trace is many lines: keep the first
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else "unknown"
+        raise GeometryError(f"seeds: Qhull could not tessellate them ({first})") from None
+
+
+def _split_ridges(vor: Voronoi, n: int, owner: np.ndarray):
+    """Classify ridges into links (seed-seed) and boundary faces (seed-own mirror)."""
+    rp = vor.ridge_points
+    a, b = rp[:, 0], rp[:, 1]
+    lo, hi = np.minimum(a, b), np.maximum(a, b)
+    link = hi < n
+    image = (lo < n) & (hi >= n)
+    own = np.zeros(len(rp), dtype=bool)
+    own[image] = owner[hi[image] - n] == lo[image]
+    return link, own, lo, hi
+
+
+def voronoi_2d(seeds, polygon) -> Tessellation2D:
+    """Voronoi cells of 2D seeds clipped to a convex polygon.
+
+    Parameters
+    ----------
+    seeds : (N, 2) array_like
+        Generators, strictly inside the polygon, no two nearly coincident.
+    polygon : (k, 2) array_like
+        Convex domain, in either orientation.
+
+    Returns
+    -------
+    Tessellation2D
+    """
+    seeds = np.asarray(seeds, dtype=float)
+    poly = as_convex_polygon(polygon)
+    normals, offsets = _halfplanes(poly)
+    spacing = check_seeds(seeds, normals, offsets, 2)
+    domain_area = polygon_area(poly)
+    for cutoff in MIRROR_CUTOFFS * spacing:
+        tess = _try_voronoi_2d(seeds, normals, offsets, cutoff)
+        if tess is not None and abs(tess.areas.sum() - domain_area) <= 1e-9 * domain_area:
+            return tess
+    raise GeometryError("seeds: the clipped Voronoi cells do not tile the domain")
+
+
+def _try_voronoi_2d(seeds, normals, offsets, cutoff) -> Tessellation2D | None:
+    n = len(seeds)
+    images, owner = _mirrors(seeds, normals, offsets, cutoff)
+    vor = _qhull(np.vstack([seeds, images]))
+    link, own, lo, hi = _split_ridges(vor, n, owner)
+    keep = link | own
+    ridge_vertices = np.asarray(vor.ridge_vertices, dtype=np.int64)[keep]
+    if np.any(ridge_vertices < 0):
+        return None  # an original cell is unbounded: mirrors were too few
+    cells = np.column_stack([lo[keep], np.where(link[keep], hi[keep], -1)])
+    length = np.linalg.norm(
+        vor.vertices[ridge_vertices[:, 0]] - vor.vertices[ridge_vertices[:, 1]], axis=1
+    )
+    alive = length > DEGENERATE_FACE_FRACTION * np.median(length)
+    ridge_vertices, cells = ridge_vertices[alive], cells[alive]
+    used, inverse = np.unique(ridge_vertices, return_inverse=True)
+    vertices = vor.vertices[used]
+    edges = inverse.reshape(-1, 2)
+    cell_ptr, cell_vertices = _cell_rings(seeds, vertices, edges, cells)
+    return Tessellation2D(
+        seeds, vertices, edges, cells, cell_ptr, cell_vertices, int(np.count_nonzero(~alive))
+    )
+
+
+def _cell_rings(seeds, vertices, edges, cells):
+    """Counter-clockwise vertex ring of every cell, sorted by angle about its seed."""
+    cell = np.concatenate([cells[:, 0], cells[:, 0], cells[:, 1], cells[:, 1]])
+    vert = np.concatenate([edges[:, 0], edges[:, 1], edges[:, 0], edges[:, 1]])
+    ok = cell >= 0
+    key = np.unique(cell[ok] * np.int64(len(vertices)) + vert[ok])
+    pairs = np.column_stack([key // len(vertices), key % len(vertices)])
+    rel = vertices[pairs[:, 1]] - seeds[pairs[:, 0]]
+    angle = np.arctan2(rel[:, 1], rel[:, 0])
+    order = np.lexsort((angle, pairs[:, 0]))
+    counts = np.bincount(pairs[:, 0], minlength=len(seeds))
+    if np.any(counts < 3):
+        bad = int(np.flatnonzero(counts < 3)[0])
+        raise GeometryError(f"seeds: cell {bad} has fewer than 3 vertices (degenerate cell)")
+    ptr = np.concatenate([[0], np.cumsum(counts)])
+    return ptr, pairs[order, 1]
+
+
+def _fan_area_centroid(t: Tessellation2D) -> tuple[np.ndarray, np.ndarray]:
+    n = len(t.seeds)
+    counts = np.diff(t.cell_ptr)
+    cell = np.repeat(np.arange(n), counts)
+    nxt = np.arange(len(t.cell_vertices)) + 1
+    nxt[t.cell_ptr[1:] - 1] = t.cell_ptr[:-1]
+    p = t.seeds[cell]
+    a = t.vertices[t.cell_vertices] - p
+    b = t.vertices[t.cell_vertices[nxt]] - p
+    tri = 0.5 * (a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0])
+    area = np.bincount(cell, tri, minlength=n)
+    mid = p + (a + b) / 3.0
+    centroid = np.column_stack(
+        [np.bincount(cell, tri * mid[:, k], minlength=n) for k in range(2)]
+    ) / area[:, None]
+    return area, centroid
+
+
+def voronoi_3d(seeds, lower, upper) -> Tessellation3D:
+    """Voronoi polyhedra of 3D seeds clipped to the box ``lower <= x <= upper``.
+
+    Parameters
+    ----------
+    seeds : (N, 3) array_like
+    lower, upper : (3,) array_like
+        Opposite corners of the box.
+
+    Returns
+    -------
+    Tessellation3D
+    """
+    seeds = np.asarray(seeds, dtype=float)
+    lower, upper = np.asarray(lower, float), np.asarray(upper, float)
+    if lower.shape != (3,) or upper.shape != (3,) or np.any(upper <= lower):
+        raise GeometryError(f"box: need lower < upper in every axis, got {lower} and {upper}")
+    normals = np.vstack([-np.eye(3), np.eye(3)])
+    offsets = np.concatenate([-lower, upper])
+    spacing = check_seeds(seeds, normals, offsets, 3)
+    volume = float(np.prod(upper - lower))
+    for cutoff in MIRROR_CUTOFFS * spacing:
+        tess = _try_voronoi_3d(seeds, normals, offsets, cutoff)
+        if tess is not None and abs(_volume_3d(tess) - volume) <= 1e-9 * volume:
+            return tess
+    raise GeometryError("seeds: the clipped Voronoi cells do not tile the box")
+
+
+def _try_voronoi_3d(seeds, normals, offsets, cutoff) -> Tessellation3D | None:
+    n = len(seeds)
+    images, owner = _mirrors(seeds, normals, offsets, cutoff)
+    vor = _qhull(np.vstack([seeds, images]))
+    link, own, lo, hi = _split_ridges(vor, n, owner)
+    keep = np.flatnonzero(link | own)
+    rv = vor.ridge_vertices
+    counts = np.fromiter(map(len, rv), dtype=np.int64, count=len(rv))
+    starts = np.concatenate([[0], np.cumsum(counts)])
+    flat = np.fromiter(chain.from_iterable(rv), dtype=np.int64, count=int(starts[-1]))
+    take = np.repeat(keep, counts[keep])
+    local = np.arange(take.size) - np.repeat(np.cumsum(counts[keep]) - counts[keep], counts[keep])
+    verts = flat[starts[take] + local]
+    if np.any(verts < 0):
+        return None
+    face = np.repeat(np.arange(keep.size), counts[keep])
+    cells = np.column_stack([lo[keep], np.where(link[keep], hi[keep], -1)])
+    verts = _sort_rings(vor.vertices, verts, face, seeds, cells)
+    area = _ring_area(vor.vertices, verts, face, keep.size)
+    alive = area > DEGENERATE_FACE_FRACTION * np.median(area)
+    sel = np.repeat(alive, counts[keep])
+    verts, counts_alive = verts[sel], counts[keep][alive]
+    used, inverse = np.unique(verts, return_inverse=True)
+    ptr = np.concatenate([[0], np.cumsum(counts_alive)])
+    return Tessellation3D(
+        seeds, vor.vertices[used], ptr, inverse, cells[alive], int(np.count_nonzero(~alive))
+    )
+
+
+def _sort_rings(points, verts, face, seeds, cells):
+    """Order each face's vertices by angle about the face's vertex mean."""
+    nf = int(face.max()) + 1
+    cnt = np.bincount(face, minlength=nf)[:, None]
+    xyz = points[verts]
+    mean = np.column_stack([np.bincount(face, xyz[:, k], minlength=nf) for k in range(3)]) / cnt
+    a = seeds[cells[:, 0]]
+    normal = mean - a  # any vector off the face plane orients the ring consistently
+    e1 = xyz - mean[face]
+    # an in-plane basis per face, from the first vertex of each face
+    first = np.concatenate([[0], np.cumsum(cnt[:, 0])[:-1]])
+    u = e1[first]
+    u -= np.einsum("ij,ij->i", u, normal)[:, None] * normal / np.einsum("ij,ij->i", normal, normal)[:, None]
+    u /= np.linalg.norm(u, axis=1, keepdims=True)
+    w = np.cross(normal, u)
+    w /= np.linalg.norm(w, axis=1, keepdims=True)
+    angle = np.arctan2(np.einsum("ij,ij->i", e1, w[face]), np.einsum("ij,ij->i", e1, u[face]))
+    order = np.lexsort((angle, face))
+    return verts[order]
+
+
+def _ring_area(points, verts, face, nf):
+    counts = np.bincount(face, minlength=nf)
+    ptr = np.concatenate([[0], np.cumsum(counts)])
+    nxt = np.arange(verts.size) + 1
+    nxt[ptr[1:] - 1] = ptr[:-1]
+    xyz = points[verts]
+    cross = np.cross(xyz, xyz[nxt])
+    vec = np.column_stack([np.bincount(face, cross[:, k], minlength=nf) for k in range(3)])
+    return 0.5 * np.linalg.norm(vec, axis=1)
+
+
+def _volume_3d(t: Tessellation3D) -> float:
+    """Total volume by the divergence theorem over the boundary faces only."""
+    bnd = t.face_cells[:, 1] < 0
+    counts = np.diff(t.face_ptr)
+    face = np.repeat(np.arange(len(counts)), counts)
+    nxt = np.arange(t.face_vertices.size) + 1
+    nxt[t.face_ptr[1:] - 1] = t.face_ptr[:-1]
+    xyz = t.vertices[t.face_vertices]
+    cross = np.cross(xyz, xyz[nxt])
+    vec = np.column_stack([np.bincount(face, cross[:, k], minlength=len(counts)) for k in range(3)])
+    # orient each boundary face outward from its cell
+    mean = np.column_stack(
+        [np.bincount(face, xyz[:, k], minlength=len(counts)) for k in range(3)]
+    ) / counts[:, None]
+    out = mean - t.seeds[t.face_cells[:, 0]]
+    sign = np.sign(np.einsum("ij,ij->i", vec, out))
+    return float(np.sum((sign * np.einsum("ij,ij->i", vec, mean))[bnd]) / 6.0)
