@@ -1,0 +1,131 @@
+"""What every effect shares: the strain record, options, and sparse row builders.
+
+An effect linearises one potential of the paper at the reference configuration into
+a sparse strain operator C (one row per strain component, 6 columns per particle:
+u_x, u_y, u_z, theta_x, theta_y, theta_z) and a weight per row, so that its energy is
+E = 1/2 (C q)^T diag(w) (C q) and its stiffness is C^T diag(w) C.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+
+from ..geometry import Assembly
+from ..material import Material
+
+DOF_PER_PARTICLE = 6
+TORSION_CHOICES = ("auto", "thickness", "polar")
+LEVER_CHOICES = ("midpoint", "centroid")
+
+
+@dataclass(frozen=True)
+class Strain:
+    """A linearised effect: energy = 1/2 (C q)^T diag(weights) (C q)."""
+
+    name: str
+    operator: sp.csr_matrix
+    weights: np.ndarray
+
+    def stiffness(self) -> sp.csr_matrix:
+        """C^T diag(w) C, symmetric positive semi-definite by construction."""
+        c = self.operator
+        return (c.T @ sp.diags(self.weights) @ c).tocsr()
+
+
+@dataclass(frozen=True)
+class Options:
+    """Choices the paper leaves open, each decided by a measured ablation (docs/theory.md).
+
+    Attributes
+    ----------
+    locking_reduction : apply eq. 49 to the shear stiffness where D_eq/h >= 2.5.
+    torsion : J of eq. 28. "auto" takes the face's moment through the plate thickness
+        where the assembly has one (a plate) and the polar moment I^s + I^t elsewhere.
+    lever : where the shear of eq. 19 is measured: "midpoint" of AB (where the line of
+        centres crosses the face) or the face "centroid".
+    clamped : (N,) mask of particles whose rotations are all held; their volumetric
+        strains are normalised by the part of the cell on the free side (boundary
+        treatment, docs/theory.md). None disables the treatment.
+    """
+
+    locking_reduction: bool = True
+    torsion: str = "auto"
+    lever: str = "midpoint"
+    clamped: np.ndarray | None = None
+
+
+def lever_point(asm: Assembly, options: Options) -> np.ndarray:
+    """P^0_AB of eq. 19, the point at which the relative displacement is measured."""
+    if options.lever == "centroid":
+        return asm.centroids
+    a, b = asm.links[:, 0], asm.links[:, 1]
+    return 0.5 * (asm.positions[a] + asm.positions[b])
+
+
+def link_rows(asm: Assembly, ua, ta, ub, tb) -> sp.csr_matrix:
+    """One sparse row per link from (M, 3) coefficients on u_A, theta_A, u_B, theta_B.
+
+    A coefficient given as None is zero.
+    """
+    m = asm.n_links
+    a, b = asm.links[:, 0], asm.links[:, 1]
+    blocks = [(c, p, off) for c, p, off in ((ua, a, 0), (ta, a, 3), (ub, b, 0), (tb, b, 3)) if c is not None]
+    rows = np.tile(np.repeat(np.arange(m), 3), len(blocks))
+    cols = np.concatenate(
+        [((DOF_PER_PARTICLE * p + off)[:, None] + np.arange(3)).ravel() for _, p, off in blocks]
+    )
+    data = np.concatenate([np.asarray(c, float).ravel() for c, _, _ in blocks])
+    return sp.csr_matrix((data, (rows, cols)), shape=(m, DOF_PER_PARTICLE * asm.n_particles))
+
+
+def incidence(asm: Assembly) -> sp.csr_matrix:
+    """(N, M) matrix with a 1 at (A, link) and (B, link): sums link terms per particle."""
+    m = asm.n_links
+    rows = asm.links.T.ravel()
+    cols = np.concatenate([np.arange(m), np.arange(m)])
+    return sp.csr_matrix((np.ones(2 * m), (rows, cols)), shape=(asm.n_particles, m))
+
+
+def effective_volume_fraction(asm: Assembly, clamped: np.ndarray | None) -> np.ndarray:
+    """Fraction of each particle's cell on the free side of a clamped boundary.
+
+    For a particle whose rotations are held and that touches a free particle, the
+    volumetric strains of eqs. 13 and 37 see deformation only across its links to free
+    particles. Its volume is then weighted by the share of its link pyramids
+    (S D_eq) that point to free particles, counting links to other such boundary
+    particles as half. Every other particle gets 1.
+    """
+    frac = np.ones(asm.n_particles)
+    if clamped is None:
+        return frac
+    clamped = np.asarray(clamped, bool)
+    a, b = asm.links[:, 0], asm.links[:, 1]
+    free_link = clamped[a] != clamped[b]
+    boundary = np.zeros(asm.n_particles, bool)
+    boundary[a[free_link & clamped[a]]] = True
+    boundary[b[free_link & clamped[b]]] = True
+    w = asm.areas * asm.distances
+    share = np.where(free_link, 1.0, np.where(boundary[a] & boundary[b], 0.5, 0.0))
+    total = np.bincount(a, w, asm.n_particles) + np.bincount(b, w, asm.n_particles)
+    part = np.bincount(a, w * share, asm.n_particles) + np.bincount(b, w * share, asm.n_particles)
+    frac[boundary] = part[boundary] / total[boundary]
+    return frac
+
+
+def rotation_volumes(asm: Assembly, material: Material, options: Options) -> np.ndarray:
+    """V^theta of eq. 18, times the free-side fraction at a clamped boundary."""
+    return asm.rotation_volumes(material.nu) * effective_volume_fraction(asm, options.clamped)
+
+
+def rotate(rotations: np.ndarray, vectors: np.ndarray, particles: np.ndarray) -> np.ndarray:
+    """rot_particle @ vector for each link (eq. 27)."""
+    return np.einsum("mij,mj->mi", rotations[particles], vectors)
+
+
+def shear_reduction(ratio: np.ndarray, a: float = 2.845, b: float = 2.5) -> np.ndarray:
+    """Factor Ks*/Ks of eq. 49 for D_eq/h = ``ratio``; 1 below ``b``."""
+    r = np.maximum(np.asarray(ratio, float), b)
+    return (a - b) / (a + r * (np.log(r / b) - 1.0))

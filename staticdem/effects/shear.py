@@ -1,0 +1,54 @@
+"""Shear springs of eqs. 19-22, with the shear-locking reduction of eq. 49.
+
+The relative displacement at the lever point P (eq. 19) is
+delta = (x_B + rot_B BP^0) - (x_A + rot_A AP^0); its part across n is the shear.
+Potential per link: 1/2 sum_{e in s, t} Ks*_e S/D_eq (delta . e)^2, whose gradient
+is the force of eq. 20 and the torques of eqs. 21-22. Linearised:
+delta = u_B - u_A + theta_B x (P - B) - theta_A x (P - A).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+
+from ..geometry import Assembly
+from ..material import Material
+from .base import Options, Strain, lever_point, link_rows, rotate, shear_reduction
+
+NAME = "shear"
+
+
+def stiffness_factors(asm: Assembly, options: Options) -> np.ndarray:
+    """(M, 2) factor Ks*/Ks of the shear along s and t (eq. 49 where D_eq/h >= 2.5)."""
+    if not options.locking_reduction:
+        return np.ones((asm.n_links, 2))
+    return shear_reduction(asm.distances[:, None] / asm.shear_thickness)
+
+
+def strain(asm: Assembly, material: Material, options: Options) -> Strain:
+    """Two rows per link (delta . s, delta . t), weights Ks* S / D_eq."""
+    p = lever_point(asm, options)
+    ra = p - asm.positions[asm.links[:, 0]]
+    rb = p - asm.positions[asm.links[:, 1]]
+    rows = [
+        link_rows(asm, -e, -np.cross(ra, e), e, np.cross(rb, e)) for e in (asm.axis_s, asm.axis_t)
+    ]
+    k = material.Ks * asm.areas / asm.distances
+    factor = stiffness_factors(asm, options)
+    return Strain(NAME, sp.vstack(rows).tocsr(), np.concatenate([k * factor[:, 0], k * factor[:, 1]]))
+
+
+def energy(asm: Assembly, material: Material, options: Options, x: np.ndarray, rot: np.ndarray) -> float:
+    a, b = asm.links[:, 0], asm.links[:, 1]
+    p = lever_point(asm, options)
+    delta = (x[b] + rotate(rot, p - asm.positions[b], b)) - (x[a] + rotate(rot, p - asm.positions[a], a))
+    k = material.Ks * asm.areas / asm.distances
+    factor = stiffness_factors(asm, options)
+    total = 0.0
+    for col, e in enumerate((asm.axis_s, asm.axis_t)):
+        # the face's axis carried by the mean rotation of the two particles
+        e_now = 0.5 * (rotate(rot, e, a) + rotate(rot, e, b))
+        e_now /= np.linalg.norm(e_now, axis=1, keepdims=True)
+        total += float(np.sum(k * factor[:, col] * np.einsum("ij,ij->i", delta, e_now) ** 2))
+    return 0.5 * total

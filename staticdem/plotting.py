@@ -1,0 +1,171 @@
+"""Top-view plots of plate assemblies (matplotlib is imported only when plotting)."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from .errors import GeometryError
+from .geometry import Assembly
+from .io import atomic_write
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+
+SUPPORTED_COLOR = "tab:orange"
+FREE_COLOR = "0.85"
+EDGE_COLOR = "0.3"
+
+
+def plate_polygons(asm: Assembly) -> list[np.ndarray]:
+    """The (x, y) outline of every plate cell, from its bottom face.
+
+    Parameters
+    ----------
+    asm : Assembly
+        A plate.
+
+    Returns
+    -------
+    list of (k, 2) arrays
+        Polygon ``i`` is the bottom face ring (z = -h/2) of particle ``i``.
+    """
+    counts = np.diff(asm.face_ptr)
+    z = asm.vertices[asm.face_vertices, 2]
+    # a free face lying wholly below the mid-plane can only be a bottom face
+    top_z = np.maximum.reduceat(z, asm.face_ptr[:-1])
+    bottom = np.flatnonzero((asm.face_cells[:, 1] < 0) & (top_z < 0))
+    owner = asm.face_cells[bottom, 0]
+    if not np.array_equal(np.sort(owner), np.arange(asm.n_particles)):
+        raise GeometryError("plot_plate: the assembly does not have one bottom face per particle")
+    faces = bottom[np.argsort(owner)]
+    cnt = counts[faces]
+    start = np.repeat(asm.face_ptr[faces], cnt)
+    local = np.arange(cnt.sum()) - np.repeat(np.cumsum(cnt) - cnt, cnt)
+    xy = asm.vertices[asm.face_vertices[start + local], :2]
+    return np.split(xy, np.cumsum(cnt)[:-1])
+
+
+def plot_plate(
+    asm: Assembly,
+    supported: np.ndarray | None = None,
+    ax: Axes | None = None,
+    values: np.ndarray | None = None,
+    path: str | os.PathLike | None = None,
+    title: str | None = None,
+) -> Axes:
+    """Draw a plate's cells seen from above.
+
+    Parameters
+    ----------
+    asm : Assembly
+        A plate (``asm.kind == "plate"``).
+    supported : (N,) bool array, optional
+        Supported particles: filled in a distinct colour, or outlined in it when
+        ``values`` are shown.
+    ax : matplotlib Axes, optional
+        Where to draw; a new figure is made when omitted.
+    values : (N,) array, optional
+        Per-particle values, shown with a colour map and a colour bar.
+    path : str or PathLike, optional
+        Save the figure there (format from the suffix, PNG by default), atomically.
+    title : str, optional
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    if asm.kind != "plate":
+        raise GeometryError(f"plot_plate: needs a plate assembly, got kind {asm.kind!r}")
+    mask = _per_particle(supported, asm.n_particles, "supported", bool)
+    vals = _per_particle(values, asm.n_particles, "values", float)
+    ax = _axes(ax, headless=path is not None)
+    polygons = plate_polygons(asm)
+    if vals is None:
+        _draw_mask(ax, polygons, mask)
+    else:
+        _draw_values(ax, polygons, vals, mask)
+    ax.set_aspect("equal")
+    ax.autoscale_view()
+    ax.set_xlabel("x")
+    ax.set_ylabel("y")
+    if title:
+        ax.set_title(title)
+    if path is not None:
+        _save(ax.figure, path)
+    return ax
+
+
+def _per_particle(data, n: int, name: str, dtype) -> np.ndarray | None:
+    if data is None:
+        return None
+    arr = np.asarray(data, dtype=dtype)
+    if arr.shape != (n,):
+        raise ValueError(f"plot_plate: {name} must have shape ({n},), got {arr.shape}")
+    return arr
+
+
+def _axes(ax: Axes | None, headless: bool) -> Axes:
+    """The given axes, or new ones.
+
+    A figure that is only saved is made without pyplot, so that plotting needs no
+    display and never changes the user's backend; otherwise pyplot manages it, so
+    that it can be shown.
+    """
+    if ax is not None:
+        return ax
+    if headless:
+        from matplotlib.figure import Figure
+
+        return Figure(figsize=(7, 5), layout="constrained").add_subplot()
+    import matplotlib.pyplot as plt
+
+    return plt.subplots(figsize=(7, 5), layout="constrained")[1]
+
+
+def _draw_mask(ax: Axes, polygons: list[np.ndarray], mask: np.ndarray | None) -> None:
+    from matplotlib.collections import PolyCollection
+    from matplotlib.patches import Patch
+
+    on = np.zeros(len(polygons), bool) if mask is None else mask
+    colors = np.where(on, SUPPORTED_COLOR, FREE_COLOR)
+    ax.add_collection(
+        PolyCollection(polygons, facecolors=colors, edgecolors=EDGE_COLOR, linewidths=0.5)
+    )
+    if mask is not None:
+        ax.legend(
+            handles=[
+                Patch(facecolor=SUPPORTED_COLOR, edgecolor=EDGE_COLOR, label="supported"),
+                Patch(facecolor=FREE_COLOR, edgecolor=EDGE_COLOR, label="free"),
+            ],
+            loc="upper right",
+        )
+
+
+def _draw_values(
+    ax: Axes, polygons: list[np.ndarray], values: np.ndarray, mask: np.ndarray | None
+) -> None:
+    from matplotlib.collections import PolyCollection
+    from matplotlib.lines import Line2D
+
+    cells = PolyCollection(polygons, array=values, cmap="viridis", edgecolors=EDGE_COLOR)
+    cells.set_linewidth(0.3)
+    ax.add_collection(cells)
+    ax.figure.colorbar(cells, ax=ax)
+    if mask is not None and mask.any():
+        # one collection for all cells, the free ones with invisible edges
+        edges = np.where(mask, SUPPORTED_COLOR, "none")
+        ax.add_collection(
+            PolyCollection(
+                polygons, facecolors="none", edgecolors=edges, linewidths=np.where(mask, 1.5, 0.0)
+            )
+        )
+        ax.legend(handles=[Line2D([], [], color=SUPPORTED_COLOR, label="supported")])
+
+
+def _save(fig, path: str | os.PathLike) -> None:
+    fmt = Path(path).suffix.lstrip(".").lower() or "png"
+    atomic_write(path, lambda fh: fig.savefig(fh, format=fmt, dpi=150))

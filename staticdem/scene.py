@@ -1,0 +1,259 @@
+"""Scenes: a TOML file (or dict) that says what to build, hold, load, solve and report.
+
+>>> from staticdem.scene import load_scene, run
+>>> result = run(load_scene("cases/clamped_circular_plate.toml"))   # doctest: +SKIP
+>>> result.probes["centre"]["uz"]                                     # doctest: +SKIP
+
+The schema is in ``docs/scenes.md``. Unknown keys are refused with a suggestion.
+"""
+
+from __future__ import annotations
+
+import difflib
+import time
+import tomllib
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from . import analytic
+from .assembly import DOF_NAMES, stiffness
+from .builders import build_geometry
+from .effects import EFFECTS, Options
+from .errors import SceneError
+from .geometry import Assembly
+from .material import Material
+from .post import probe
+from .solve import Solution, SolverSettings, check_supports, solve
+from .supports import Constraints, constraints, load_vector
+
+_REGION = {"all": None, "outside_circle": {"center": None, "radius": None},
+           "inside_circle": {"center": None, "radius": None}, "box": {"lower": None, "upper": None},
+           "side": None, "particles": None, "point": None}
+_SEEDS = {"method": None, "spacing": None, "jitter": None, "seed": None, "lloyd": None,
+          "rings": [{"center": None, "radius": None, "spacing": None, "inner": None, "outer": None}],
+          "rows": [{"lower": None, "upper": None, "spacing": None, "offsets": None}]}
+SCHEMA: dict[str, Any] = {
+    "title": None,
+    "geometry": {"kind": None, "size": None, "center": None, "polygon": None, "thickness": None,
+                 "length": None, "section": {"shape": None, "width": None, "height": None,
+                                             "radius": None, "sides": None},
+                 "seeds": _SEEDS},
+    "material": {"E": None, "nu": None, "density": None},
+    "effects": {"include": None, "locking_reduction": None, "torsion": None, "lever": None,
+                "boundary_volume": None},
+    "supports": [{"kind": None, "dofs": None, "displacement": None, "rotation": None, **_REGION}],
+    "loads": [{"type": None, "value": None, "force": None, "moment": None, "acceleration": None,
+               **_REGION}],
+    "solver": {"method": None, "tol": None, "maxiter": None},
+    "probes": [{"name": None, "point": None, "method": None, "radius": None}],
+    "reference": {"type": None, "center": None, "radius": None, "pressure": None},
+}
+ALL_EFFECTS = tuple(EFFECTS)
+REFERENCES = ("clamped_circular_plate",)
+
+
+def check_keys(data: Any, schema: Any, path: str = "") -> None:
+    """Refuse keys the schema does not know, suggesting the nearest known one."""
+    if schema is None:
+        return
+    if isinstance(schema, list):
+        if not isinstance(data, list):
+            raise SceneError(f"{path}: expected a list of tables ([[{path}]]), got {type(data).__name__}")
+        for k, item in enumerate(data):
+            check_keys(item, schema[0], f"{path}[{k}]")
+        return
+    if not isinstance(data, dict):
+        raise SceneError(f"{path or 'scene'}: expected a table, got {type(data).__name__}")
+    for key, value in data.items():
+        here = f"{path}.{key}" if path else str(key)
+        if key not in schema:
+            close = difflib.get_close_matches(str(key), list(schema), n=1)
+            hint = f"; did you mean {close[0]!r}?" if close else f"; known keys: {', '.join(schema)}"
+            raise SceneError(f"{here}: unknown key{hint}")
+        check_keys(value, schema[key], here)
+
+
+@dataclass(frozen=True)
+class Scene:
+    """A validated scene: its raw tables, and the pieces built from them."""
+
+    data: dict
+    material: Material
+    effects: tuple[str, ...]
+    options: dict
+    solver: SolverSettings
+    name: str = "scene"
+
+
+@dataclass
+class Result:
+    """Everything a run produced: fields as arrays, timings and probe readings."""
+
+    scene: Scene
+    assembly: Assembly
+    displacement: np.ndarray  # (N, 6): ux uy uz rx ry rz
+    constraints: Constraints
+    solution: Solution
+    timings: dict[str, float]
+    probes: dict[str, dict[str, float]] = field(default_factory=dict)
+    reference: dict[str, float] | None = None
+
+    def summary(self) -> dict:
+        """The JSON-ready summary written to ``summary.json``."""
+        return {
+            "scene": self.scene.name,
+            "kind": self.assembly.kind,
+            "n_particles": self.assembly.n_particles,
+            "n_links": self.assembly.n_links,
+            "n_dofs": int(self.displacement.size),
+            "n_held_dofs": int(self.constraints.mask.sum()),
+            "effects": list(self.scene.effects),
+            "options": self.scene.options,
+            "solver": {"method": self.solution.method, "tol": self.scene.solver.tol,
+                       "iterations": self.solution.iterations,
+                       "convergence_factor": self.solution.convergence_factor},
+            "residual": self.solution.residual,
+            "seconds": self.timings,
+            "probes": self.probes,
+            "reference": self.reference,
+        }
+
+
+def load_scene(source: str | Path | dict) -> Scene:
+    """Read and validate a scene from a TOML path or a dict."""
+    if isinstance(source, dict):
+        data, name = source, str(source.get("title", "scene"))
+    else:
+        path = Path(source)
+        try:
+            with path.open("rb") as fh:
+                data = tomllib.load(fh)
+        except FileNotFoundError:
+            raise SceneError(f"scene: no such file {str(path)!r}") from None
+        except tomllib.TOMLDecodeError as exc:
+            raise SceneError(f"scene: {path} is not valid TOML ({exc})") from None
+        name = str(data.get("title", path.stem))
+    check_keys(data, SCHEMA)
+    for section in ("geometry", "material"):
+        if section not in data:
+            raise SceneError(f"{section}: missing required section [{section}]")
+    mat = data["material"]
+    for key in ("E", "nu"):
+        if key not in mat:
+            raise SceneError(f"material.{key}: missing required key")
+    material = Material(mat["E"], mat["nu"], mat.get("density", 1.0))
+    eff = data.get("effects", {})
+    include = eff.get("include", "all")
+    if include == "all":
+        include = list(ALL_EFFECTS)
+    if not isinstance(include, list) or not include:
+        raise SceneError(f"effects.include: expected \"all\" or a non-empty list of {ALL_EFFECTS}, got {include!r}")
+    for name_ in include:
+        if name_ not in EFFECTS:
+            close = difflib.get_close_matches(str(name_), ALL_EFFECTS, n=1)
+            hint = f"; did you mean {close[0]!r}?" if close else ""
+            raise SceneError(f"effects.include: unknown effect {name_!r}{hint}")
+    options = {
+        "locking_reduction": _bool(eff, "locking_reduction", True),
+        "torsion": eff.get("torsion", "auto"),
+        "lever": eff.get("lever", "midpoint"),
+        "boundary_volume": _bool(eff, "boundary_volume", True),
+    }
+    for key, choices in (("torsion", ("auto", "thickness", "polar")), ("lever", ("midpoint", "centroid"))):
+        if options[key] not in choices:
+            raise SceneError(f"effects.{key}: expected one of {choices}, got {options[key]!r}")
+    sol = data.get("solver", {})
+    solver = SolverSettings(sol.get("method", "direct"), sol.get("tol", 1e-8), sol.get("maxiter", 2000))
+    return Scene(data, material, tuple(dict.fromkeys(include)), options, solver, name)
+
+
+def _bool(table: dict, key: str, default: bool) -> bool:
+    value = table.get(key, default)
+    if not isinstance(value, bool):
+        raise SceneError(f"effects.{key}: expected true or false, got {value!r}")
+    return value
+
+
+def run(scene: Scene, log: Callable[[str], None] | None = None,
+        assembly: Assembly | None = None) -> Result:
+    """Build, assemble, hold, load and solve a scene; read its probes.
+
+    ``assembly`` skips the geometry stage with one already built from the same
+    ``[geometry]`` table (a study that reuses a mesh across materials).
+    """
+    say = log or (lambda _msg: None)
+    timings: dict[str, float] = {}
+
+    def stage(name: str, fn, *args):
+        say(f"{name} ...")
+        t0 = time.perf_counter()
+        out = fn(*args)
+        timings[name] = time.perf_counter() - t0
+        say(f"{name} done in {timings[name]:.3f} s")
+        return out
+
+    data = scene.data
+    asm = assembly if assembly is not None else stage("geometry", build_geometry, data["geometry"])
+    held = stage("supports", constraints, asm, data.get("supports", []))
+    f = load_vector(asm, data.get("loads", []), scene.material.density)
+    _check_loads(f, held)
+    check_supports(asm, held)
+    opts = Options(
+        locking_reduction=scene.options["locking_reduction"],
+        torsion=scene.options["torsion"],
+        lever=scene.options["lever"],
+        clamped=held.rotation_clamped if scene.options["boundary_volume"] else None,
+    )
+    K = stage("assembly", stiffness, asm, scene.material, scene.effects, opts)
+    sol = stage("solve", solve, K, f, held, scene.solver, asm.positions)
+    u = sol.u.reshape(-1, 6)
+    result = Result(scene, asm, u, held, sol, timings)
+    t0 = time.perf_counter()
+    for k, spec in enumerate(data.get("probes", [])):
+        name = str(spec.get("name", f"probe{k}"))
+        if "point" not in spec:
+            raise SceneError(f"probes[{k}].point: missing required key")
+        value = probe(asm, u, spec["point"], spec.get("method", "fit"), spec.get("radius"))
+        result.probes[name] = dict(zip(DOF_NAMES, map(float, value), strict=True))
+    if "reference" in data:
+        result.reference = reference_errors(result, data["reference"])
+    timings["post"] = time.perf_counter() - t0
+    return result
+
+
+def _check_loads(f: np.ndarray, held: Constraints) -> None:
+    if np.any(f) and not np.any(f[~held.mask]) and not np.any(held.values):
+        raise SceneError("loads: every load acts on held DOFs only, so nothing would move")
+
+
+def reference_errors(result: Result, spec: dict) -> dict[str, float]:
+    """Compare the field with a closed-form reference (eq. 44 for a clamped plate)."""
+    kind = spec.get("type")
+    if kind not in REFERENCES:
+        raise SceneError(f"reference.type: expected one of {REFERENCES}, got {kind!r}")
+    asm, mat = result.assembly, result.scene.material
+    if asm.kind != "plate":
+        raise SceneError("reference.type: clamped_circular_plate needs a plate geometry")
+    c = np.asarray(spec.get("center", [0.0, 0.0]), float)
+    R = float(spec["radius"]) if "radius" in spec else None
+    P = float(spec["pressure"]) if "pressure" in spec else None
+    if R is None or P is None:
+        raise SceneError("reference: clamped_circular_plate needs 'radius' and 'pressure'")
+    r = np.hypot(asm.positions[:, 0] - c[0], asm.positions[:, 1] - c[1])
+    w_ref = analytic.clamped_circular_plate(r, P, R, mat.E, mat.nu, asm.thickness)
+    w0 = float(analytic.clamped_circular_plate(0.0, P, R, mat.E, mat.nu, asm.thickness))
+    free = ~result.constraints.particles
+    w = result.displacement[:, 2]
+    centre = float(probe(asm, result.displacement, [c[0], c[1], 0.0], "fit")[2])
+    err = (w - w_ref)[free] / w0
+    return {
+        "w_center": centre,
+        "w_center_reference": w0,
+        "rel_error_center": (centre - w0) / w0,
+        "rms_rel_error": float(np.sqrt(np.mean(err**2))),
+        "max_rel_error": float(np.max(np.abs(err))),
+    }

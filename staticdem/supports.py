@@ -1,0 +1,206 @@
+"""Regions, supports and loads: from scene tables to constrained DOFs and a load vector.
+
+A region selects particles by their reference position. A support holds some of the
+six DOFs of the particles of a region at given values. A load adds to the force and
+moment vector f (6 entries per particle, like the displacement vector).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .assembly import DOF_NAMES
+from .errors import SceneError
+from .geometry import Assembly
+
+SUPPORT_KINDS = {
+    "clamped": DOF_NAMES,
+    "simply_supported": ("ux", "uy", "uz"),
+    "pinned": ("ux", "uy", "uz"),
+    "fixed": None,  # the DOFs are listed in ``dofs``
+    "prescribed": None,  # values given in ``displacement`` / ``rotation``
+}
+REGION_KEYS = ("all", "outside_circle", "inside_circle", "box", "side", "particles", "point")
+LOAD_TYPES = ("pressure", "point_force", "point_moment", "gravity")
+SIDES = ("x-", "x+", "y-", "y+", "z-", "z+")
+
+
+@dataclass(frozen=True)
+class Constraints:
+    """Held DOFs: a (6N,) mask and the (6N,) prescribed values (zero where free)."""
+
+    mask: np.ndarray
+    values: np.ndarray
+
+    @property
+    def particles(self) -> np.ndarray:
+        """(N,) mask of particles with any held DOF."""
+        return self.mask.reshape(-1, 6).any(axis=1)
+
+    @property
+    def rotation_clamped(self) -> np.ndarray:
+        """(N,) mask of particles whose three rotations are all held."""
+        return self.mask.reshape(-1, 6)[:, 3:].all(axis=1)
+
+
+def _num(spec, key, path, default=...):
+    if key not in spec:
+        if default is ...:
+            raise SceneError(f"{path}.{key}: missing required key")
+        return default
+    v = spec[key]
+    if isinstance(v, bool) or not isinstance(v, int | float) or not np.isfinite(v):
+        raise SceneError(f"{path}.{key}: expected a finite number, got {v!r}")
+    return float(v)
+
+
+def _vec(spec, key, path, size, default=...):
+    if key not in spec:
+        if default is ...:
+            raise SceneError(f"{path}.{key}: missing required key")
+        return np.asarray(default, float)
+    v = spec[key]
+    try:
+        arr = np.asarray(v, dtype=float)
+    except (TypeError, ValueError):
+        arr = None
+    if arr is None or arr.shape != (size,) or not np.all(np.isfinite(arr)):
+        raise SceneError(f"{path}.{key}: expected a list of {size} finite numbers, got {v!r}")
+    return arr
+
+
+def select(asm: Assembly, region: dict, path: str) -> np.ndarray:
+    """(N,) mask of the particles in a region table.
+
+    Exactly one of: ``all = true``; ``outside_circle`` / ``inside_circle`` =
+    {center, radius} (in the x-y plane; the circle itself counts as outside);
+    ``box`` = {lower, upper}; ``side`` = "x-" ... "z+" (particles with a free face on
+    that side of the bounding box); ``particles`` = [indices]; ``point`` = [x, y, z]
+    (the nearest particle).
+    """
+    if not isinstance(region, dict):
+        raise SceneError(f"{path}: expected a table, got {region!r}")
+    keys = [k for k in REGION_KEYS if k in region]
+    if len(keys) != 1:
+        raise SceneError(f"{path}: give exactly one of {REGION_KEYS}, got {sorted(region)}")
+    key = keys[0]
+    x = asm.positions
+    scale = float(np.max(np.ptp(x, axis=0))) or 1.0
+    tol = 1e-9 * scale
+    if key == "all":
+        mask = np.full(asm.n_particles, bool(region["all"]))
+    elif key in ("outside_circle", "inside_circle"):
+        spec = region[key] if isinstance(region[key], dict) else {}
+        c = _vec(spec, "center", f"{path}.{key}", 2, default=[0.0, 0.0])
+        r = np.hypot(x[:, 0] - c[0], x[:, 1] - c[1])
+        radius = _num(spec, "radius", f"{path}.{key}")
+        mask = r >= radius - tol if key == "outside_circle" else r < radius - tol
+    elif key == "box":
+        spec = region[key] if isinstance(region[key], dict) else {}
+        lo = _vec(spec, "lower", f"{path}.box", 3)
+        hi = _vec(spec, "upper", f"{path}.box", 3)
+        mask = np.all((x >= lo - tol) & (x <= hi + tol), axis=1)
+    elif key == "side":
+        mask = _side(asm, region[key], path, tol)
+    elif key == "particles":
+        ids = np.asarray(region[key])
+        if ids.ndim != 1 or ids.dtype.kind not in "iu" or np.any(ids < 0) or np.any(ids >= asm.n_particles):
+            raise SceneError(f"{path}.particles: expected indices in [0, {asm.n_particles}), got {region[key]!r}")
+        mask = np.zeros(asm.n_particles, bool)
+        mask[ids] = True
+    else:
+        p = _vec(region, "point", path, 3)
+        mask = np.zeros(asm.n_particles, bool)
+        mask[int(np.argmin(np.linalg.norm(x - p, axis=1)))] = True
+    if not mask.any():
+        raise SceneError(f"{path}: the region {key} selects no particle")
+    return mask
+
+
+def _side(asm: Assembly, side, path: str, tol: float) -> np.ndarray:
+    if side not in SIDES:
+        raise SceneError(f"{path}.side: expected one of {SIDES}, got {side!r}")
+    axis, upper = "xyz".index(side[0]), side[1] == "+"
+    coord = asm.free_centroids[:, axis]
+    extreme = coord.max() if upper else coord.min()
+    on_side = np.abs(coord - extreme) <= tol + 1e-9 * abs(extreme)
+    sign = 1.0 if upper else -1.0
+    facing = asm.free_normals[:, axis] * sign > 0.5
+    mask = np.zeros(asm.n_particles, bool)
+    mask[asm.free_cells[on_side & facing]] = True
+    return mask
+
+
+def constraints(asm: Assembly, supports: list, path: str = "supports") -> Constraints:
+    """Build the held-DOF mask and values from a list of support tables.
+
+    Each table has a region (see :func:`select`) and ``kind``: "clamped" (all 6 DOFs),
+    "simply_supported" or "pinned" (the 3 translations), "fixed" (the DOFs listed in
+    ``dofs``, among ux uy uz rx ry rz) or "prescribed" (``displacement`` [3] and/or
+    ``rotation`` [3] held at the given values).
+    """
+    n = asm.n_particles
+    mask = np.zeros((n, 6), bool)
+    values = np.zeros((n, 6))
+    if not isinstance(supports, list):
+        raise SceneError(f"{path}: expected a list of tables ([[supports]]), got {type(supports).__name__}")
+    for k, spec in enumerate(supports):
+        p = f"{path}[{k}]"
+        if not isinstance(spec, dict):
+            raise SceneError(f"{p}: expected a table, got {spec!r}")
+        kind = spec.get("kind", "clamped")
+        if kind not in SUPPORT_KINDS:
+            raise SceneError(f"{p}.kind: expected one of {tuple(SUPPORT_KINDS)}, got {kind!r}")
+        sel = select(asm, {r: spec[r] for r in REGION_KEYS if r in spec}, p)
+        if kind == "prescribed":
+            cols, vals = [], []
+            for key, offset in (("displacement", 0), ("rotation", 3)):
+                if key in spec:
+                    cols += [offset, offset + 1, offset + 2]
+                    vals += list(_vec(spec, key, p, 3))
+            if not cols:
+                raise SceneError(f"{p}: a prescribed support needs 'displacement' and/or 'rotation'")
+            mask[np.ix_(sel, cols)] = True
+            values[np.ix_(sel, cols)] = vals
+            continue
+        dofs = spec.get("dofs") if kind == "fixed" else SUPPORT_KINDS[kind]
+        if not isinstance(dofs, list | tuple) or not dofs or any(d not in DOF_NAMES for d in dofs):
+            raise SceneError(f"{p}.dofs: expected a list from {DOF_NAMES}, got {dofs!r}")
+        mask[np.ix_(sel, [DOF_NAMES.index(d) for d in dofs])] = True
+    return Constraints(mask.ravel(), values.ravel())
+
+
+def load_vector(asm: Assembly, loads: list, density: float, path: str = "loads") -> np.ndarray:
+    """The (6N,) force and moment vector of a list of load tables.
+
+    Types: "pressure" (``value`` in Pa on a plate, along +z, so a negative value pushes
+    down; optionally restricted to a region), "point_force" (``force`` [3] at the
+    particle nearest ``point``), "point_moment" (``moment`` [3] likewise), "gravity"
+    (``acceleration`` [3] times each particle's mass).
+    """
+    f = np.zeros((asm.n_particles, 6))
+    if not isinstance(loads, list):
+        raise SceneError(f"{path}: expected a list of tables ([[loads]]), got {type(loads).__name__}")
+    for k, spec in enumerate(loads):
+        p = f"{path}[{k}]"
+        if not isinstance(spec, dict):
+            raise SceneError(f"{p}: expected a table, got {spec!r}")
+        kind = spec.get("type")
+        if kind not in LOAD_TYPES:
+            raise SceneError(f"{p}.type: expected one of {LOAD_TYPES}, got {kind!r}")
+        region = {r: spec[r] for r in REGION_KEYS if r in spec and not (kind.startswith("point") and r == "point")}
+        if kind == "pressure":
+            if asm.kind != "plate":
+                raise SceneError(f"{p}.type: pressure needs a plate, this is a {asm.kind}")
+            sel = select(asm, region, p) if region else np.ones(asm.n_particles, bool)
+            f[sel, 2] += _num(spec, "value", p) * asm.volumes[sel] / asm.thickness
+        elif kind == "gravity":
+            sel = select(asm, region, p) if region else np.ones(asm.n_particles, bool)
+            f[sel, :3] += density * asm.volumes[sel, None] * _vec(spec, "acceleration", p, 3)[None, :]
+        else:
+            i = int(np.argmin(np.linalg.norm(asm.positions - _vec(spec, "point", p, 3), axis=1)))
+            key, cols = ("force", slice(0, 3)) if kind == "point_force" else ("moment", slice(3, 6))
+            f[i, cols] += _vec(spec, key, p, 3)
+    return f.ravel()
