@@ -18,7 +18,13 @@ def shear_parameter(nu: float, h: float, R: float) -> float:
 def clamped_circular_plate(r, P: float, R: float, E: float, nu: float, h: float) -> np.ndarray:
     """Deflection w(r) of a clamped circular plate under uniform pressure P (eq. 44)."""
     xi2 = (np.asarray(r, float) / R) ** 2
-    return P * R**4 / (64.0 * plate_rigidity(E, nu, h)) * (1.0 - xi2) * ((1.0 - xi2) + shear_parameter(nu, h, R))
+    return (
+        P
+        * R**4
+        / (64.0 * plate_rigidity(E, nu, h))
+        * (1.0 - xi2)
+        * ((1.0 - xi2) + shear_parameter(nu, h, R))
+    )
 
 
 def pressure_for_centre_deflection(w0: float, R: float, E: float, nu: float, h: float) -> float:

@@ -15,7 +15,9 @@ from .material import Material
 DOF_NAMES = ("ux", "uy", "uz", "rx", "ry", "rz")
 
 
-def strains(asm: Assembly, material: Material, effects: Iterable[str], options: Options) -> list[Strain]:
+def strains(
+    asm: Assembly, material: Material, effects: Iterable[str], options: Options
+) -> list[Strain]:
     """The linearised strain operator of each named effect."""
     out = []
     for name in effects:
@@ -25,7 +27,9 @@ def strains(asm: Assembly, material: Material, effects: Iterable[str], options: 
     return out
 
 
-def stiffness(asm: Assembly, material: Material, effects: Iterable[str], options: Options | None = None) -> sp.csr_matrix:
+def stiffness(
+    asm: Assembly, material: Material, effects: Iterable[str], options: Options | None = None
+) -> sp.csr_matrix:
     """The 6N x 6N stiffness of the listed effects, symmetric by construction."""
     options = options or Options()
     n = 6 * asm.n_particles
@@ -55,7 +59,13 @@ def rigid_modes(positions: np.ndarray, center: np.ndarray | None = None) -> np.n
     return modes.reshape(6 * n, 6)
 
 
-def energy(asm: Assembly, material: Material, effects: Iterable[str], options: Options,
-           positions: np.ndarray, rotations: np.ndarray) -> float:
+def energy(
+    asm: Assembly,
+    material: Material,
+    effects: Iterable[str],
+    options: Options,
+    positions: np.ndarray,
+    rotations: np.ndarray,
+) -> float:
     """Total nonlinear potential of the listed effects at a finite configuration."""
     return sum(EFFECTS[e].energy(asm, material, options, positions, rotations) for e in effects)

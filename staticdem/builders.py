@@ -79,7 +79,8 @@ def plate_seeds(spec: dict, polygon: np.ndarray, path: str = "geometry.seeds") -
         else:
             fill = sd.lattice(lo, hi, spacing)
             if method == "jittered":
-                fill = sd.jitter(fill, spacing, _get(spec, "jitter", path, default=0.25), seed=seed)
+                step = sd.lattice_spacing(lo, hi, spacing)
+                fill = sd.jitter(fill, step, _get(spec, "jitter", path, default=0.25), seed=seed)
         conforming = [np.empty((0, 2))]
         for k, ring in enumerate(spec.get("rings", [])):
             rp = f"{path}.rings[{k}]"
@@ -122,7 +123,9 @@ def build_geometry(spec: dict, path: str = "geometry") -> Assembly:
         if kind == "plate":
             polygon = plate_outline(spec, path)
             points = plate_seeds(seeds_spec, polygon, f"{path}.seeds")
-            return plate_from_tessellation(voronoi_2d(points, polygon), _get(spec, "thickness", path))
+            return plate_from_tessellation(
+                voronoi_2d(points, polygon), _get(spec, "thickness", path)
+            )
         if kind == "beam":
             return _beam(spec, seeds_spec, path)
         if kind == "block":
@@ -150,14 +153,22 @@ def _beam(spec, seeds_spec, path) -> Assembly:
     section = _section(spec.get("section", {}), f"{path}.section")
     sp = f"{path}.seeds"
     spacing = _get(seeds_spec, "spacing", sp)
-    n = int(round(length / spacing))
+    n = round(length / spacing)
     if n < 2:
-        raise SceneError(f"{sp}.spacing: {spacing:g} leaves fewer than 2 particles on length {length:g}")
+        raise SceneError(
+            f"{sp}.spacing: {spacing:g} leaves fewer than 2 particles on length {length:g}"
+        )
     x = (np.arange(n) + 0.5) * length / n
     method = _get(seeds_spec, "method", sp, kind=str, default="lattice")
     if method == "jittered":
-        x = np.sort(sd.jitter(x[:, None], length / n, _get(seeds_spec, "jitter", sp, default=0.25),
-                              seed=_get(seeds_spec, "seed", sp, kind=int, default=0))[:, 0])
+        x = np.sort(
+            sd.jitter(
+                x[:, None],
+                length / n,
+                _get(seeds_spec, "jitter", sp, default=0.25),
+                seed=_get(seeds_spec, "seed", sp, kind=int, default=0),
+            )[:, 0]
+        )
     elif method != "lattice":
         raise SceneError(f"{sp}.method: a beam takes 'lattice' or 'jittered', got {method!r}")
     return beam(x, length, section)
@@ -176,7 +187,10 @@ def _block(spec, seeds_spec, path) -> Assembly:
     elif method in ("lattice", "jittered"):
         points = sd.lattice(lo, hi, spacing)
         if method == "jittered":
-            points = sd.jitter(points, spacing, _get(seeds_spec, "jitter", sp, default=0.25), seed=seed)
+            step = sd.lattice_spacing(lo, hi, spacing)
+            points = sd.jitter(
+                points, step, _get(seeds_spec, "jitter", sp, default=0.25), seed=seed
+            )
     else:
         raise SceneError(f"{sp}.method: expected one of {SEED_METHODS}, got {method!r}")
     return block(points, lo, hi)

@@ -19,8 +19,14 @@ DEFAULT_PLATE = {
     "kind": "plate",
     "size": [22.0, 22.0],
     "thickness": 0.25,
-    "seeds": {"method": "jittered", "spacing": 0.5, "jitter": 0.25, "seed": 0, "lloyd": 10,
-              "rings": [{"radius": 10.0, "inner": 2, "outer": 1}]},
+    "seeds": {
+        "method": "jittered",
+        "spacing": 0.5,
+        "jitter": 0.25,
+        "seed": 0,
+        "lloyd": 10,
+        "rings": [{"radius": 10.0, "inner": 2, "outer": 1}],
+    },
 }
 
 
@@ -48,22 +54,41 @@ def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="staticdem", description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="command", required=True)
 
-    m = sub.add_parser("mesh", help="build an assembly; write its statistics, VTU files and a picture")
-    m.add_argument("scene", nargs="?", help="a scene TOML (its [geometry] and [[supports]] are used); "
-                   "without one, the options below build a plate (default: the Table 1 plate)")
+    m = sub.add_parser(
+        "mesh", help="build an assembly; write its statistics, VTU files and a picture"
+    )
+    m.add_argument(
+        "scene",
+        nargs="?",
+        help="a scene TOML (its [geometry] and [[supports]] are used); "
+        "without one, the options below build a plate (default: the Table 1 plate)",
+    )
     m.add_argument("--out", required=True, type=Path, help="output folder")
     m.add_argument("--kind", choices=("plate", "block"), default="plate")
-    m.add_argument("--size", type=_positive_float, nargs="+", metavar="L", help="side lengths (2 for a plate, 3 for a block)")
+    m.add_argument(
+        "--size",
+        type=_positive_float,
+        nargs="+",
+        metavar="L",
+        help="side lengths (2 for a plate, 3 for a block)",
+    )
     m.add_argument("--thickness", type=_positive_float, help="plate thickness h")
     m.add_argument("--spacing", type=_positive_float, help="mean seed spacing")
     m.add_argument("--method", choices=("lattice", "jittered", "poisson"))
     m.add_argument("--jitter", type=float, help="jitter amplitude, as a fraction of the spacing")
     m.add_argument("--lloyd", type=int, help="Lloyd iterations (plates)")
     m.add_argument("--seed", type=int, help="random seed")
-    m.add_argument("--ring", type=_positive_float, metavar="R", help="conforming rings of seeds on r = R (plates)")
+    m.add_argument(
+        "--ring",
+        type=_positive_float,
+        metavar="R",
+        help="conforming rings of seeds on r = R (plates)",
+    )
     m.add_argument("--quiet", action="store_true")
 
-    r = sub.add_parser("run", help="solve a scene; write summary.json, fields.npz and particles.vtu")
+    r = sub.add_parser(
+        "run", help="solve a scene; write summary.json, fields.npz and particles.vtu"
+    )
     r.add_argument("scene", help="scene TOML file")
     r.add_argument("--out", required=True, type=Path, help="output folder")
     r.add_argument("--solver", choices=("direct", "amg"), help="override [solver].method")
@@ -92,8 +117,11 @@ def main(argv: list[str] | None = None) -> int:
 
 def _mesh_spec(args) -> dict:
     if args.kind == "block":
-        spec = {"kind": "block", "size": args.size or [1.0, 1.0, 1.0],
-                "seeds": {"method": args.method or "jittered", "spacing": args.spacing or 0.1}}
+        spec = {
+            "kind": "block",
+            "size": args.size or [1.0, 1.0, 1.0],
+            "seeds": {"method": args.method or "jittered", "spacing": args.spacing or 0.1},
+        }
     else:
         spec = {**DEFAULT_PLATE, "seeds": dict(DEFAULT_PLATE["seeds"])}
         if args.size:
@@ -147,7 +175,10 @@ def cmd_mesh(args) -> int:
     if asm.kind == "plate":
         plot_plate(asm, supported=held, path=args.out / "mesh.png", title="staticdem mesh")
     print(format_statistics(stats))
-    print(f"wrote {args.out}/mesh.json, particles.vtu, links.vtu" + (", mesh.png" if asm.kind == "plate" else ""))
+    print(
+        f"wrote {args.out}/mesh.json, particles.vtu, links.vtu"
+        + (", mesh.png" if asm.kind == "plate" else "")
+    )
     return 0
 
 
@@ -160,16 +191,28 @@ def cmd_run(args) -> int:
     say = _log(args.quiet)
     scene = load_scene(args.scene)
     if args.solver:
-        scene = dataclasses.replace(scene, solver=dataclasses.replace(scene.solver, method=args.solver))
+        scene = dataclasses.replace(
+            scene, solver=dataclasses.replace(scene.solver, method=args.solver)
+        )
     result = run(scene, say)
     args.out.mkdir(parents=True, exist_ok=True)
     say("writing outputs")
     summary = result.summary()
-    write_npz(args.out / "fields.npz", positions=result.assembly.positions,
-              displacement=result.displacement, supported=result.constraints.particles)
-    write_vtu(args.out / "particles.vtu", result.assembly,
-              {"displacement": result.displacement[:, :3], "rotation": result.displacement[:, 3:],
-               "supported": result.constraints.particles.astype(float)})
+    write_npz(
+        args.out / "fields.npz",
+        positions=result.assembly.positions,
+        displacement=result.displacement,
+        supported=result.constraints.particles,
+    )
+    write_vtu(
+        args.out / "particles.vtu",
+        result.assembly,
+        {
+            "displacement": result.displacement[:, :3],
+            "rotation": result.displacement[:, 3:],
+            "supported": result.constraints.particles.astype(float),
+        },
+    )
     write_json(args.out / "summary.json", summary)
     print(_report(summary))
     return 0
@@ -188,8 +231,10 @@ def _report(summary: dict) -> str:
         lines.append(f"probe {name}: " + "  ".join(f"{k} = {v:.6e}" for k, v in value.items()))
     if summary["reference"]:
         ref = summary["reference"]
-        lines.append(f"reference: w_center {ref['w_center']:.6e} vs {ref['w_center_reference']:.6e} "
-                     f"({100 * ref['rel_error_center']:+.3f} %), field RMS error {100 * ref['rms_rel_error']:.3f} %")
+        lines.append(
+            f"reference: w_center {ref['w_center']:.6e} vs {ref['w_center_reference']:.6e} "
+            f"({100 * ref['rel_error_center']:+.3f} %), field RMS error {100 * ref['rms_rel_error']:.3f} %"
+        )
     return "\n".join(lines)
 
 
@@ -212,7 +257,11 @@ def cmd_table1(args) -> int:
         print(f"wrote {args.plot}")
     if args.json:
         clean = [{k: v for k, v in r.items() if not k.startswith("_")} for r in reports]
-        payload = clean[0] if len(clean) == 1 else {"cases": [c for r in clean for c in r["cases"]], "runs": clean}
+        payload = (
+            clean[0]
+            if len(clean) == 1
+            else {"cases": [c for r in clean for c in r["cases"]], "runs": clean}
+        )
         write_json(args.json, payload)
         print(f"wrote {args.json}")
     return 0

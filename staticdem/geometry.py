@@ -137,9 +137,7 @@ def plate_from_tessellation(tess: Tessellation2D, thickness: float) -> Assembly:
     a, b = tess.edges[:, 0], tess.edges[:, 1]
     sides = np.column_stack([a, b, b + nv, a + nv]).ravel()
     n_edges, n = len(a), len(tess.seeds)
-    counts = np.concatenate(
-        [np.full(n_edges, 4), np.diff(tess.cell_ptr), np.diff(tess.cell_ptr)]
-    )
+    counts = np.concatenate([np.full(n_edges, 4), np.diff(tess.cell_ptr), np.diff(tess.cell_ptr)])
     rings = np.concatenate([sides, tess.cell_vertices, tess.cell_vertices + nv])
     cells = np.vstack(
         [
@@ -177,7 +175,9 @@ def beam(stations, length: float, section) -> Assembly:
     L = _positive("length", length)
     x = np.asarray(stations, dtype=float)
     if x.ndim != 1 or len(x) < 2:
-        raise GeometryError(f"stations: need a 1D array of at least 2 positions, got shape {x.shape}")
+        raise GeometryError(
+            f"stations: need a 1D array of at least 2 positions, got shape {x.shape}"
+        )
     if not np.all(np.isfinite(x)) or np.any(x <= 0) or np.any(x >= L):
         raise GeometryError(f"stations: every station must lie strictly inside (0, {L:g})")
     gaps = np.diff(x)
@@ -194,9 +194,10 @@ def beam(stations, length: float, section) -> Assembly:
     ring = np.arange(k)
     planes = (np.arange(n + 1)[:, None] * k + ring[None, :]).ravel()
     m = np.arange(k)
-    lateral = np.stack(
-        [m, (m + 1) % k, (m + 1) % k + k, m + k], axis=1
-    )[None, :, :] + (np.arange(n) * k)[:, None, None]
+    lateral = (
+        np.stack([m, (m + 1) % k, (m + 1) % k + k, m + k], axis=1)[None, :, :]
+        + (np.arange(n) * k)[:, None, None]
+    )
     counts = np.concatenate([np.full(n + 1, k), np.full(n * k, 4)])
     rings = np.concatenate([planes, lateral.ravel()])
     plane_cells = np.column_stack([np.arange(-1, n), np.arange(n + 1)])
@@ -321,10 +322,14 @@ def _in_plane_second_moment(vertices, ptr, ring, centroid, e1, e2) -> np.ndarray
 
 
 def _sum_by(index, values, n):
-    return np.column_stack([np.bincount(index, values[:, k], minlength=n) for k in range(values.shape[1])])
+    return np.column_stack(
+        [np.bincount(index, values[:, k], minlength=n) for k in range(values.shape[1])]
+    )
 
 
-def _assemble(kind, positions, vertices, ptr, ring, face_cells, *, thickness_axis, thickness, n_dropped):
+def _assemble(
+    kind, positions, vertices, ptr, ring, face_cells, *, thickness_axis, thickness, n_dropped
+):
     """Turn polygon faces with owner cells into an :class:`Assembly`."""
     faces = _face_properties(vertices, ptr, ring)
     is_link = face_cells[:, 1] >= 0
@@ -352,9 +357,10 @@ def _assemble(kind, positions, vertices, ptr, ring, face_cells, *, thickness_axi
 
     # cell volumes by the divergence theorem over each cell's faces (pyramids from A)
     owner = face_cells[:, 0]
-    out = faces.normal * np.sign(
-        np.einsum("ij,ij->i", faces.normal, faces.centroid - positions[owner])
-    )[:, None]
+    out = (
+        faces.normal
+        * np.sign(np.einsum("ij,ij->i", faces.normal, faces.centroid - positions[owner]))[:, None]
+    )
     height_own = np.einsum("ij,ij->i", faces.centroid - positions[owner], out)
     pyramid_own = faces.area * height_own / 3.0
     volumes = np.bincount(owner, pyramid_own, minlength=n)

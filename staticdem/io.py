@@ -149,7 +149,13 @@ def write_json(path: PathLike, obj: Any) -> Path:
 
 
 def write_npz(path: PathLike, **arrays: np.ndarray) -> Path:
-    """Write arrays to an uncompressed ``.npz`` archive (keys are the keyword names).
+    """Write arrays to an uncompressed ``.npz`` archive.
+
+    Parameters
+    ----------
+    path : str or PathLike
+    **arrays : array_like
+        The archive's members, named by their keywords.
 
     Returns
     -------

@@ -23,7 +23,11 @@ class Material:
 
     def __post_init__(self) -> None:
         for key, value in (("E", self.E), ("nu", self.nu), ("density", self.density)):
-            if isinstance(value, bool) or not isinstance(value, int | float) or not np.isfinite(value):
+            if (
+                isinstance(value, bool)
+                or not isinstance(value, int | float)
+                or not np.isfinite(value)
+            ):
                 raise SceneError(f"material.{key}: expected a finite number, got {value!r}")
         if self.E <= 0:
             raise SceneError(f"material.E: must be > 0, got {self.E!r}")

@@ -15,7 +15,9 @@ def varying_axes(asm: Assembly) -> list[int]:
     return {"plate": [0, 1], "beam": [0], "block": [0, 1, 2]}[asm.kind]
 
 
-def probe(asm: Assembly, u: np.ndarray, point, method: str = "fit", radius: float | None = None) -> np.ndarray:
+def probe(
+    asm: Assembly, u: np.ndarray, point, method: str = "fit", radius: float | None = None
+) -> np.ndarray:
     """The 6 displacement and rotation components at ``point``.
 
     "nearest" reads the nearest particle. "fit" fits, by least squares, a full
@@ -37,7 +39,9 @@ def probe(asm: Assembly, u: np.ndarray, point, method: str = "fit", radius: floa
     near = np.linalg.norm(rel, axis=1) <= rad
     basis = _quadratic_basis(rel[near] / rad)
     if near.sum() < 2 * basis.shape[1]:
-        raise SceneError(f"probes.radius: {rad:g} holds {near.sum()} particles, too few for a quadratic fit")
+        raise SceneError(
+            f"probes.radius: {rad:g} holds {near.sum()} particles, too few for a quadratic fit"
+        )
     coef, *_ = np.linalg.lstsq(basis, values[near], rcond=None)
     return coef[0]
 

@@ -30,24 +30,55 @@ from .post import probe
 from .solve import Solution, SolverSettings, check_supports, solve
 from .supports import Constraints, constraints, load_vector
 
-_REGION = {"all": None, "outside_circle": {"center": None, "radius": None},
-           "inside_circle": {"center": None, "radius": None}, "box": {"lower": None, "upper": None},
-           "side": None, "particles": None, "point": None}
-_SEEDS = {"method": None, "spacing": None, "jitter": None, "seed": None, "lloyd": None,
-          "rings": [{"center": None, "radius": None, "spacing": None, "inner": None, "outer": None}],
-          "rows": [{"lower": None, "upper": None, "spacing": None, "offsets": None}]}
+_REGION = {
+    "all": None,
+    "outside_circle": {"center": None, "radius": None},
+    "inside_circle": {"center": None, "radius": None},
+    "box": {"lower": None, "upper": None},
+    "side": None,
+    "particles": None,
+    "point": None,
+}
+_SEEDS = {
+    "method": None,
+    "spacing": None,
+    "jitter": None,
+    "seed": None,
+    "lloyd": None,
+    "rings": [{"center": None, "radius": None, "spacing": None, "inner": None, "outer": None}],
+    "rows": [{"lower": None, "upper": None, "spacing": None, "offsets": None}],
+}
 SCHEMA: dict[str, Any] = {
     "title": None,
-    "geometry": {"kind": None, "size": None, "center": None, "polygon": None, "thickness": None,
-                 "length": None, "section": {"shape": None, "width": None, "height": None,
-                                             "radius": None, "sides": None},
-                 "seeds": _SEEDS},
+    "geometry": {
+        "kind": None,
+        "size": None,
+        "center": None,
+        "polygon": None,
+        "thickness": None,
+        "length": None,
+        "section": {"shape": None, "width": None, "height": None, "radius": None, "sides": None},
+        "seeds": _SEEDS,
+    },
     "material": {"E": None, "nu": None, "density": None},
-    "effects": {"include": None, "locking_reduction": None, "torsion": None, "lever": None,
-                "boundary_volume": None},
+    "effects": {
+        "include": None,
+        "locking_reduction": None,
+        "torsion": None,
+        "lever": None,
+        "boundary_volume": None,
+    },
     "supports": [{"kind": None, "dofs": None, "displacement": None, "rotation": None, **_REGION}],
-    "loads": [{"type": None, "value": None, "force": None, "moment": None, "acceleration": None,
-               **_REGION}],
+    "loads": [
+        {
+            "type": None,
+            "value": None,
+            "force": None,
+            "moment": None,
+            "acceleration": None,
+            **_REGION,
+        }
+    ],
     "solver": {"method": None, "tol": None, "maxiter": None},
     "probes": [{"name": None, "point": None, "method": None, "radius": None}],
     "reference": {"type": None, "center": None, "radius": None, "pressure": None},
@@ -62,7 +93,9 @@ def check_keys(data: Any, schema: Any, path: str = "") -> None:
         return
     if isinstance(schema, list):
         if not isinstance(data, list):
-            raise SceneError(f"{path}: expected a list of tables ([[{path}]]), got {type(data).__name__}")
+            raise SceneError(
+                f"{path}: expected a list of tables ([[{path}]]), got {type(data).__name__}"
+            )
         for k, item in enumerate(data):
             check_keys(item, schema[0], f"{path}[{k}]")
         return
@@ -72,7 +105,9 @@ def check_keys(data: Any, schema: Any, path: str = "") -> None:
         here = f"{path}.{key}" if path else str(key)
         if key not in schema:
             close = difflib.get_close_matches(str(key), list(schema), n=1)
-            hint = f"; did you mean {close[0]!r}?" if close else f"; known keys: {', '.join(schema)}"
+            hint = (
+                f"; did you mean {close[0]!r}?" if close else f"; known keys: {', '.join(schema)}"
+            )
             raise SceneError(f"{here}: unknown key{hint}")
         check_keys(value, schema[key], here)
 
@@ -113,10 +148,14 @@ class Result:
             "n_held_dofs": int(self.constraints.mask.sum()),
             "effects": list(self.scene.effects),
             "options": self.scene.options,
-            "solver": {"method": self.solution.method, "tol": self.scene.solver.tol,
-                       "iterations": self.solution.iterations,
-                       "convergence_factor": self.solution.convergence_factor},
+            "solver": {
+                "method": self.solution.method,
+                "tol": self.scene.solver.tol,
+                "iterations": self.solution.iterations,
+                "convergence_factor": self.solution.convergence_factor,
+            },
             "residual": self.solution.residual,
+            "residual_floor": self.solution.residual_floor,
             "seconds": self.timings,
             "probes": self.probes,
             "reference": self.reference,
@@ -151,7 +190,9 @@ def load_scene(source: str | Path | dict) -> Scene:
     if include == "all":
         include = list(ALL_EFFECTS)
     if not isinstance(include, list) or not include:
-        raise SceneError(f"effects.include: expected \"all\" or a non-empty list of {ALL_EFFECTS}, got {include!r}")
+        raise SceneError(
+            f'effects.include: expected "all" or a non-empty list of {ALL_EFFECTS}, got {include!r}'
+        )
     for name_ in include:
         if name_ not in EFFECTS:
             close = difflib.get_close_matches(str(name_), ALL_EFFECTS, n=1)
@@ -163,11 +204,16 @@ def load_scene(source: str | Path | dict) -> Scene:
         "lever": eff.get("lever", "midpoint"),
         "boundary_volume": _bool(eff, "boundary_volume", True),
     }
-    for key, choices in (("torsion", ("auto", "thickness", "polar")), ("lever", ("midpoint", "centroid"))):
+    for key, choices in (
+        ("torsion", ("auto", "thickness", "polar")),
+        ("lever", ("midpoint", "centroid")),
+    ):
         if options[key] not in choices:
             raise SceneError(f"effects.{key}: expected one of {choices}, got {options[key]!r}")
     sol = data.get("solver", {})
-    solver = SolverSettings(sol.get("method", "direct"), sol.get("tol", 1e-8), sol.get("maxiter", 2000))
+    solver = SolverSettings(
+        sol.get("method", "direct"), sol.get("tol", 1e-8), sol.get("maxiter", 2000)
+    )
     return Scene(data, material, tuple(dict.fromkeys(include)), options, solver, name)
 
 
@@ -178,8 +224,9 @@ def _bool(table: dict, key: str, default: bool) -> bool:
     return value
 
 
-def run(scene: Scene, log: Callable[[str], None] | None = None,
-        assembly: Assembly | None = None) -> Result:
+def run(
+    scene: Scene, log: Callable[[str], None] | None = None, assembly: Assembly | None = None
+) -> Result:
     """Build, assemble, hold, load and solve a scene; read its probes.
 
     ``assembly`` skips the geometry stage with one already built from the same

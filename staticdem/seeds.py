@@ -20,7 +20,9 @@ def _rng(seed) -> np.random.Generator:
 def _box(lower, upper) -> tuple[np.ndarray, np.ndarray]:
     lo, hi = np.atleast_1d(np.asarray(lower, float)), np.atleast_1d(np.asarray(upper, float))
     if lo.shape != hi.shape or lo.ndim != 1 or np.any(hi <= lo):
-        raise GeometryError(f"box: need lower < upper in every axis, got {lo.tolist()} and {hi.tolist()}")
+        raise GeometryError(
+            f"box: need lower < upper in every axis, got {lo.tolist()} and {hi.tolist()}"
+        )
     return lo, hi
 
 
@@ -33,6 +35,14 @@ def _spacing(spacing, lo, hi) -> float:
             f"spacing {d:g} is larger than the domain's smallest side {float(np.min(hi - lo)):g}"
         )
     return d
+
+
+def lattice_spacing(lower, upper, spacing: float) -> float:
+    """The smallest actual step of :func:`lattice` for a requested ``spacing``."""
+    lo, hi = _box(lower, upper)
+    d = _spacing(spacing, lo, hi)
+    counts = np.maximum(np.rint((hi - lo) / d).astype(int), 1)
+    return float(np.min((hi - lo) / counts))
 
 
 def lattice(lower, upper, spacing: float) -> np.ndarray:
@@ -68,6 +78,8 @@ def poisson_disk(lower, upper, radius: float, seed=None) -> np.ndarray:
 
     lo, hi = _box(lower, upper)
     r = _spacing(radius, lo, hi)
+    if r >= float(np.min(hi - lo)):
+        raise GeometryError(f"poisson radius {r:g} must be smaller than the domain's smallest side")
     inner_lo, inner_hi = lo + 0.5 * r, hi - 0.5 * r
     engine = qmc.PoissonDisk(
         d=len(lo), radius=r, l_bounds=inner_lo, u_bounds=inner_hi, rng=_rng(seed)
@@ -75,7 +87,9 @@ def poisson_disk(lower, upper, radius: float, seed=None) -> np.ndarray:
     return engine.fill_space()
 
 
-def circle_rings(center, radius: float, spacing: float, inner: int = 0, outer: int = 0) -> np.ndarray:
+def circle_rings(
+    center, radius: float, spacing: float, inner: int = 0, outer: int = 0
+) -> np.ndarray:
     """Seeds on the circle r = ``radius`` and on rings ``spacing`` apart around it.
 
     Ring k (from ``-inner`` to ``outer``) has radius ``radius + k * spacing`` and
@@ -84,13 +98,17 @@ def circle_rings(center, radius: float, spacing: float, inner: int = 0, outer: i
     """
     R, d = float(radius), float(spacing)
     if R <= 0 or d <= 0:
-        raise GeometryError(f"circle_rings: radius and spacing must be > 0, got {radius!r}, {spacing!r}")
+        raise GeometryError(
+            f"circle_rings: radius and spacing must be > 0, got {radius!r}, {spacing!r}"
+        )
     if inner * d >= R:
-        raise GeometryError(f"circle_rings: {inner} inner rings of spacing {d:g} do not fit in radius {R:g}")
+        raise GeometryError(
+            f"circle_rings: {inner} inner rings of spacing {d:g} do not fit in radius {R:g}"
+        )
     rings = []
     for k in range(-int(inner), int(outer) + 1):
         r = R + k * d
-        m = max(int(round(2 * np.pi * r / d)), 3)
+        m = max(round(2 * np.pi * r / d), 3)
         phase = (0.5 * (k % 2) + np.arange(m)) * 2 * np.pi / m
         rings.append(np.column_stack([r * np.cos(phase), r * np.sin(phase)]))
     return np.vstack(rings) + np.asarray(center, float)[None, :]
@@ -109,8 +127,8 @@ def rectangle_rows(lower, upper, spacing: float, offsets=(0.0,)) -> np.ndarray:
         a, b = lo + o, hi - o
         if np.any(b <= a):
             raise GeometryError(f"rectangle_rows: offset {o:g} leaves no rectangle")
-        nx = max(int(round((b[0] - a[0]) / d)), 1)
-        ny = max(int(round((b[1] - a[1]) / d)), 1)
+        nx = max(round((b[0] - a[0]) / d), 1)
+        ny = max(round((b[1] - a[1]) / d), 1)
         x = np.linspace(a[0], b[0], nx + 1)
         y = np.linspace(a[1], b[1], ny + 1)[1:-1]
         rows.append(np.column_stack([x, np.full_like(x, a[1])]))

@@ -21,8 +21,15 @@ from .geometry import Assembly
 from .supports import Constraints
 
 SOLVERS = ("direct", "amg")
-MOTION_NAMES = ("translation x", "translation y", "translation z", "rotation about x",
-                "rotation about y", "rotation about z")
+REFINEMENT_STEPS = 5
+MOTION_NAMES = (
+    "translation x",
+    "translation y",
+    "translation z",
+    "rotation about x",
+    "rotation about y",
+    "rotation about z",
+)
 
 
 @dataclass(frozen=True)
@@ -52,6 +59,7 @@ class Solution:
     iterations: int
     seconds: float
     convergence_factor: float | None = None
+    residual_floor: float = 0.0
 
 
 def free_rigid_motions(asm: Assembly, held: Constraints) -> list[str]:
@@ -77,7 +85,11 @@ def free_rigid_motions(asm: Assembly, held: Constraints) -> list[str]:
         else:
             null = np.eye(6)
         for v in null:
-            where = f"group of {len(members)} particle(s) around particle {members[0]}" if n_groups > 1 else "the assembly"
+            where = (
+                f"group of {len(members)} particle(s) around particle {members[0]}"
+                if n_groups > 1
+                else "the assembly"
+            )
             free.append(f"{MOTION_NAMES[int(np.argmax(np.abs(v)))]} of {where}")
     return free
 
@@ -87,11 +99,18 @@ def check_supports(asm: Assembly, held: Constraints) -> None:
     free = free_rigid_motions(asm, held)
     if free:
         shown = "; ".join(free[:6]) + (f"; and {len(free) - 6} more" if len(free) > 6 else "")
-        raise SingularSystemError(f"supports: too few to hold the assembly, free rigid motions: {shown}")
+        raise SingularSystemError(
+            f"supports: too few to hold the assembly, free rigid motions: {shown}"
+        )
 
 
-def solve(K: sp.csr_matrix, f: np.ndarray, held: Constraints, settings: SolverSettings,
-          positions: np.ndarray) -> Solution:
+def solve(
+    K: sp.csr_matrix,
+    f: np.ndarray,
+    held: Constraints,
+    settings: SolverSettings,
+    positions: np.ndarray,
+) -> Solution:
     """Solve K u = f for the free DOFs, with u = held.values on the held ones.
 
     Raises
@@ -115,31 +134,56 @@ def solve(K: sp.csr_matrix, f: np.ndarray, held: Constraints, settings: SolverSe
     if norm_b == 0.0:
         return Solution(u, 0.0, settings.method, 0, time.perf_counter() - start)
     if settings.method == "direct":
-        x, iters, factor = _direct(kff, b), 1, None
+        x, iters, factor = _direct(kff, b, settings.tol), 1, None
     else:
         x, iters, factor = _amg(kff, b, settings, positions, free)
     if not np.all(np.isfinite(x)):
-        raise SolverError(f"solver.{settings.method}: the solution is not finite (K is singular or near it)")
-    residual = float(np.linalg.norm(kff @ x - b)) / norm_b
-    if residual > settings.tol:
         raise SolverError(
-            f"solver.{settings.method}: relative residual {residual:.3g} is above solver.tol = {settings.tol:g}"
+            f"solver.{settings.method}: the solution is not finite (K is singular or near it)"
+        )
+    residual = float(np.linalg.norm(kff @ x - b)) / norm_b
+    floor = residual_floor(kff, x, norm_b)
+    if residual > max(settings.tol, floor):
+        raise SolverError(
+            f"solver.{settings.method}: relative residual {residual:.3g} is above solver.tol = "
+            f"{settings.tol:g} (and above the rounding floor {floor:.2g})"
         )
     u[free] = x
-    return Solution(u, residual, settings.method, iters, time.perf_counter() - start, factor)
+    return Solution(u, residual, settings.method, iters, time.perf_counter() - start, factor, floor)
 
 
-def _direct(kff: sp.csr_matrix, b: np.ndarray) -> np.ndarray:
+def residual_floor(kff: sp.csr_matrix, x: np.ndarray, norm_b: float) -> float:
+    """eps || |K| |x| || / ||b||: the relative residual of x rounded to doubles.
+
+    No double-precision vector has a smaller residual than the rounding of K x
+    itself, so a residual at this floor is a solve at working precision. The floor
+    grows with the particle count and with D/h; it passes 1e-8 near 30 000 particles
+    of the thinnest Table 1 plate.
+    """
+    return float(np.finfo(float).eps * np.linalg.norm(abs(kff) @ np.abs(x)) / norm_b)
+
+
+def _direct(kff: sp.csr_matrix, b: np.ndarray, tol: float) -> np.ndarray:
     # K is symmetric positive definite: a symmetric ordering without pivoting is an
     # LDL^T in effect, with a third of the fill of the default column ordering
     try:
-        lu = spl.splu(kff.tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
-                      options={"SymmetricMode": True})
+        lu = spl.splu(
+            kff.tocsc(),
+            permc_spec="MMD_AT_PLUS_A",
+            diag_pivot_thresh=0.0,
+            options={"SymmetricMode": True},
+        )
     except RuntimeError as exc:
         raise SingularSystemError(f"solver.direct: K is singular ({exc})") from None
     x = lu.solve(b)
-    # one step of iterative refinement recovers digits lost to pivoting at large nu
-    return x + lu.solve(b - kff @ x)
+    norm_b = np.linalg.norm(b)
+    # iterative refinement recovers the digits that thin plates and nu near 0.5 cost
+    for _ in range(REFINEMENT_STEPS):
+        r = b - kff @ x
+        if np.linalg.norm(r) <= 0.1 * tol * norm_b:
+            break
+        x = x + lu.solve(r)
+    return x
 
 
 def _amg(kff, b, settings, positions, free):
@@ -151,7 +195,9 @@ def _amg(kff, b, settings, positions, free):
     modes = rigid_modes(positions)[free] / d[:, None]
     ml = pyamg.smoothed_aggregation_solver(a, B=modes, symmetry="symmetric", max_coarse=500)
     residuals: list[float] = []
-    y = ml.solve(d * b, tol=settings.tol * 0.5, accel="cg", maxiter=settings.maxiter, residuals=residuals)
+    y = ml.solve(
+        d * b, tol=settings.tol * 0.5, accel="cg", maxiter=settings.maxiter, residuals=residuals
+    )
     iters = max(len(residuals) - 1, 0)
     factor = (residuals[-1] / residuals[0]) ** (1.0 / iters) if iters and residuals[0] > 0 else None
     return d * y, iters, factor

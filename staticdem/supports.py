@@ -106,8 +106,15 @@ def select(asm: Assembly, region: dict, path: str) -> np.ndarray:
         mask = _side(asm, region[key], path, tol)
     elif key == "particles":
         ids = np.asarray(region[key])
-        if ids.ndim != 1 or ids.dtype.kind not in "iu" or np.any(ids < 0) or np.any(ids >= asm.n_particles):
-            raise SceneError(f"{path}.particles: expected indices in [0, {asm.n_particles}), got {region[key]!r}")
+        if (
+            ids.ndim != 1
+            or ids.dtype.kind not in "iu"
+            or np.any(ids < 0)
+            or np.any(ids >= asm.n_particles)
+        ):
+            raise SceneError(
+                f"{path}.particles: expected indices in [0, {asm.n_particles}), got {region[key]!r}"
+            )
         mask = np.zeros(asm.n_particles, bool)
         mask[ids] = True
     else:
@@ -145,7 +152,9 @@ def constraints(asm: Assembly, supports: list, path: str = "supports") -> Constr
     mask = np.zeros((n, 6), bool)
     values = np.zeros((n, 6))
     if not isinstance(supports, list):
-        raise SceneError(f"{path}: expected a list of tables ([[supports]]), got {type(supports).__name__}")
+        raise SceneError(
+            f"{path}: expected a list of tables ([[supports]]), got {type(supports).__name__}"
+        )
     for k, spec in enumerate(supports):
         p = f"{path}[{k}]"
         if not isinstance(spec, dict):
@@ -161,7 +170,9 @@ def constraints(asm: Assembly, supports: list, path: str = "supports") -> Constr
                     cols += [offset, offset + 1, offset + 2]
                     vals += list(_vec(spec, key, p, 3))
             if not cols:
-                raise SceneError(f"{p}: a prescribed support needs 'displacement' and/or 'rotation'")
+                raise SceneError(
+                    f"{p}: a prescribed support needs 'displacement' and/or 'rotation'"
+                )
             mask[np.ix_(sel, cols)] = True
             values[np.ix_(sel, cols)] = vals
             continue
@@ -182,7 +193,9 @@ def load_vector(asm: Assembly, loads: list, density: float, path: str = "loads")
     """
     f = np.zeros((asm.n_particles, 6))
     if not isinstance(loads, list):
-        raise SceneError(f"{path}: expected a list of tables ([[loads]]), got {type(loads).__name__}")
+        raise SceneError(
+            f"{path}: expected a list of tables ([[loads]]), got {type(loads).__name__}"
+        )
     for k, spec in enumerate(loads):
         p = f"{path}[{k}]"
         if not isinstance(spec, dict):
@@ -190,7 +203,11 @@ def load_vector(asm: Assembly, loads: list, density: float, path: str = "loads")
         kind = spec.get("type")
         if kind not in LOAD_TYPES:
             raise SceneError(f"{p}.type: expected one of {LOAD_TYPES}, got {kind!r}")
-        region = {r: spec[r] for r in REGION_KEYS if r in spec and not (kind.startswith("point") and r == "point")}
+        region = {
+            r: spec[r]
+            for r in REGION_KEYS
+            if r in spec and not (kind.startswith("point") and r == "point")
+        }
         if kind == "pressure":
             if asm.kind != "plate":
                 raise SceneError(f"{p}.type: pressure needs a plate, this is a {asm.kind}")
@@ -198,7 +215,9 @@ def load_vector(asm: Assembly, loads: list, density: float, path: str = "loads")
             f[sel, 2] += _num(spec, "value", p) * asm.volumes[sel] / asm.thickness
         elif kind == "gravity":
             sel = select(asm, region, p) if region else np.ones(asm.n_particles, bool)
-            f[sel, :3] += density * asm.volumes[sel, None] * _vec(spec, "acceleration", p, 3)[None, :]
+            f[sel, :3] += (
+                density * asm.volumes[sel, None] * _vec(spec, "acceleration", p, 3)[None, :]
+            )
         else:
             i = int(np.argmin(np.linalg.norm(asm.positions - _vec(spec, "point", p, 3), axis=1)))
             key, cols = ("force", slice(0, 3)) if kind == "point_force" else ("moment", slice(3, 6))

@@ -32,9 +32,15 @@ NUS = (0.0, 0.25, 0.49)
 THICKNESSES = (0.25, 0.1, 0.025)
 #: Table 1 of the paper, by (nu, h).
 PAPER = {
-    (0.0, 0.25): 0.9976e-4, (0.0, 0.1): 0.9976e-4, (0.0, 0.025): 0.9986e-4,
-    (0.25, 0.25): 0.9987e-4, (0.25, 0.1): 0.9995e-4, (0.25, 0.025): 1.0002e-4,
-    (0.49, 0.25): 1.0009e-4, (0.49, 0.1): 1.0030e-4, (0.49, 0.025): 1.0040e-4,
+    (0.0, 0.25): 0.9976e-4,
+    (0.0, 0.1): 0.9976e-4,
+    (0.0, 0.025): 0.9986e-4,
+    (0.25, 0.25): 0.9987e-4,
+    (0.25, 0.1): 0.9995e-4,
+    (0.25, 0.025): 1.0002e-4,
+    (0.49, 0.25): 1.0009e-4,
+    (0.49, 0.1): 1.0030e-4,
+    (0.49, 0.025): 1.0040e-4,
 }
 CENTRE_READING = (
     "w_center is a least-squares fit of a full quadratic in (x, y) to the deflections "
@@ -42,28 +48,42 @@ CENTRE_READING = (
 )
 
 
-def geometry_spec(seed: int = 0, spacing: float = SPACING, lloyd: int = 10) -> dict:
-    """The ``[geometry]`` table of the benchmark plate (thickness added per case)."""
-    return {
-        "kind": "plate",
-        "size": [SIDE, SIDE],
-        "seeds": {
-            "method": "jittered", "spacing": spacing, "jitter": 0.25, "seed": seed, "lloyd": lloyd,
-            "rings": [{"radius": RADIUS, "inner": 2, "outer": 1}],
-        },
+def geometry_spec(seed: int = 0, spacing: float = SPACING, seeds: dict | None = None) -> dict:
+    """The ``[geometry]`` table of the benchmark plate (thickness added per case).
+
+    ``seeds`` overrides keys of the seed recipe (an ablation of the mesh).
+    """
+    recipe = {
+        "method": "jittered",
+        "spacing": spacing,
+        "jitter": 0.25,
+        "seed": seed,
+        "lloyd": 10,
+        "rings": [{"radius": RADIUS, "inner": 2, "outer": 1}],
     }
+    return {"kind": "plate", "size": [SIDE, SIDE], "seeds": recipe | (seeds or {})}
 
 
-def scene_dict(nu: float, h: float, seed: int = 0, solver: str = "direct", spacing: float = SPACING) -> dict:
-    """The full scene of one Table 1 case."""
+def scene_dict(
+    nu: float,
+    h: float,
+    seed: int = 0,
+    solver: str = "direct",
+    spacing: float = SPACING,
+    effects: dict | None = None,
+    seeds: dict | None = None,
+) -> dict:
+    """The full scene of one Table 1 case; ``effects`` overrides [effects] keys."""
     P = analytic.pressure_for_centre_deflection(W0, RADIUS, E, nu, h)
-    geometry = geometry_spec(seed, spacing) | {"thickness": h}
+    geometry = geometry_spec(seed, spacing, seeds) | {"thickness": h}
     return {
         "title": f"table1 nu={nu} h={h}",
         "geometry": geometry,
         "material": {"E": E, "nu": nu},
-        "effects": {"include": "all"},
-        "supports": [{"kind": "clamped", "outside_circle": {"center": [0.0, 0.0], "radius": RADIUS}}],
+        "effects": {"include": "all"} | (effects or {}),
+        "supports": [
+            {"kind": "clamped", "outside_circle": {"center": [0.0, 0.0], "radius": RADIUS}}
+        ],
         "loads": [{"type": "pressure", "value": P}],
         "solver": {"method": solver},
         "probes": [{"name": "centre", "point": [0.0, 0.0, 0.0], "method": "fit"}],
@@ -71,12 +91,22 @@ def scene_dict(nu: float, h: float, seed: int = 0, solver: str = "direct", spaci
     }
 
 
-def run_table(seed: int = 0, solver: str = "direct", spacing: float = SPACING,
-              log: Callable[[str], None] | None = None) -> dict:
-    """Run the nine cases on one mesh; return the JSON-ready report."""
+def run_table(
+    seed: int = 0,
+    solver: str = "direct",
+    spacing: float = SPACING,
+    log: Callable[[str], None] | None = None,
+    effects: dict | None = None,
+    seeds: dict | None = None,
+) -> dict:
+    """Run the nine cases on one mesh; return the JSON-ready report.
+
+    ``effects`` and ``seeds`` override the [effects] table and the seed recipe, for
+    ablations; the result objects are under the private key ``_results``.
+    """
     say = log or (lambda _m: None)
     t0 = time.perf_counter()
-    spec = geometry_spec(seed, spacing)
+    spec = geometry_spec(seed, spacing, seeds)
     polygon = plate_outline(spec)
     tess = voronoi_2d(plate_seeds(spec["seeds"], polygon, "geometry.seeds"), polygon)
     mesh_seconds = time.perf_counter() - t0
@@ -85,12 +115,15 @@ def run_table(seed: int = 0, solver: str = "direct", spacing: float = SPACING,
         asm = plate_from_tessellation(tess, h)
         for nu in NUS:
             t1 = time.perf_counter()
-            result = run(load_scene(scene_dict(nu, h, seed, solver, spacing)), assembly=asm)
+            scene = load_scene(scene_dict(nu, h, seed, solver, spacing, effects, seeds))
+            result = run(scene, assembly=asm)
             seconds = time.perf_counter() - t1
             results.append(result)
             cases.append(_case(result, nu, h, seed, seconds))
-            say(f"nu = {nu:<4}  h = {h:<5}  w_center = {cases[-1]['w_center']:.4e} m  "
-                f"({100 * cases[-1]['rel_error']:+.2f} %)")
+            say(
+                f"nu = {nu:<4}  h = {h:<5}  w_center = {cases[-1]['w_center']:.4e} m  "
+                f"({100 * cases[-1]['rel_error']:+.2f} %)"
+            )
     cases.sort(key=lambda c: (c["nu"], -c["h"]))
     return {
         "cases": cases,
@@ -136,9 +169,11 @@ def format_table(report: dict) -> str:
             f"{c['nu']:>5} {c['h']:>6} {c['w_center']:>13.4e} {c['w_paper']:>11.4e} "
             f"{c['w_analytic']:>11.4e} {100 * c['rel_error']:>+7.2f}% {100 * c['rms_rel_error']:>7.2f}%"
         )
-    lines.append(f"largest |error| {100 * report['max_abs_rel_error']:.2f} %, "
-                 f"largest RMS error {100 * report['max_rms_rel_error']:.2f} %, "
-                 f"{report['seconds']:.2f} s in all")
+    lines.append(
+        f"largest |error| {100 * report['max_abs_rel_error']:.2f} %, "
+        f"largest RMS error {100 * report['max_rms_rel_error']:.2f} %, "
+        f"{report['seconds']:.2f} s in all"
+    )
     lines.append(f"centre reading: {report['centre_reading']}")
     return "\n".join(lines)
 
@@ -152,8 +187,14 @@ def plot_profiles(report: dict, path) -> None:
 
     from .io import atomic_path
 
-    fig, axes = plt.subplots(2, len(THICKNESSES), figsize=(13, 6.5), sharex=True, sharey="row",
-                             gridspec_kw={"height_ratios": [3, 2]})
+    fig, axes = plt.subplots(
+        2,
+        len(THICKNESSES),
+        figsize=(13, 6.5),
+        sharex=True,
+        sharey="row",
+        gridspec_kw={"height_ratios": [3, 2]},
+    )
     colours = dict(zip(NUS, ("tab:blue", "tab:orange", "tab:green"), strict=True))
     r_line = np.linspace(0, RADIUS, 200)
     for col, h in enumerate(THICKNESSES):
@@ -164,12 +205,20 @@ def plot_profiles(report: dict, path) -> None:
             nu = result.scene.material.nu
             x = result.assembly.positions
             r = np.hypot(x[:, 0], x[:, 1])
-            inside = r <= RADIUS * 1.05
+            inside = r <= RADIUS
             P = analytic.pressure_for_centre_deflection(W0, RADIUS, E, nu, h)
             w = result.displacement[inside, 2]
-            top.plot(r[inside], w / W0, ".", ms=2, color=colours[nu], alpha=0.5, label=f"DEM nu = {nu}")
-            top.plot(r_line, analytic.clamped_circular_plate(r_line, P, RADIUS, E, nu, h) / W0, "-",
-                     color=colours[nu], lw=1, label=f"eq. 44 nu = {nu}")
+            top.plot(
+                r[inside], w / W0, ".", ms=2, color=colours[nu], alpha=0.5, label=f"DEM nu = {nu}"
+            )
+            top.plot(
+                r_line,
+                analytic.clamped_circular_plate(r_line, P, RADIUS, E, nu, h) / W0,
+                "-",
+                color=colours[nu],
+                lw=1,
+                label=f"eq. 44 nu = {nu}",
+            )
             ref = analytic.clamped_circular_plate(r[inside], P, RADIUS, E, nu, h)
             bottom.plot(r[inside], 100 * (w - ref) / W0, ".", ms=2, color=colours[nu], alpha=0.5)
         top.set_title(f"h = {h} m")
@@ -180,7 +229,9 @@ def plot_profiles(report: dict, path) -> None:
     axes[0, 0].set_ylabel("w / 1e-4 m")
     axes[1, 0].set_ylabel("(w - eq. 44) / 1e-4 m  (%)")
     axes[0, 0].legend(fontsize=7, markerscale=4)
-    fig.suptitle(f"Table 1 plate: deflection and its error against eq. 44 (mesh seed {report['seed']})")
+    fig.suptitle(
+        f"Table 1 plate: deflection and its error against eq. 44 (mesh seed {report['seed']})"
+    )
     fig.tight_layout()
     with atomic_path(path, suffix=".png") as tmp:
         fig.savefig(tmp, dpi=110, format="png")

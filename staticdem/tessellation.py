@@ -115,7 +115,9 @@ def _halfplanes(poly: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return normal, np.einsum("ij,ij->i", normal, poly)
 
 
-def check_seeds(seeds: np.ndarray, normals: np.ndarray, offsets: np.ndarray, dim: int) -> float:
+def check_seeds(
+    seeds: np.ndarray, normals: np.ndarray, offsets: np.ndarray, dim: int, measure: float
+) -> float:
     """Validate seeds against a convex domain; return the mean spacing.
 
     Raises
@@ -142,7 +144,8 @@ def check_seeds(seeds: np.ndarray, normals: np.ndarray, offsets: np.ndarray, dim
         )
     tree = cKDTree(seeds)
     dist, _ = tree.query(seeds, k=2)
-    spacing = float(np.mean(dist[:, 1]))
+    # the domain's mean cell size guards the scale when a few seeds sit close together
+    spacing = max(float(np.mean(dist[:, 1])), (measure / len(seeds)) ** (1.0 / dim))
     pairs = tree.query_pairs(DUPLICATE_FRACTION * spacing, output_type="ndarray")
     if len(pairs):
         i, j = (int(v) for v in pairs[0])
@@ -199,13 +202,23 @@ def voronoi_2d(seeds, polygon) -> Tessellation2D:
     seeds = np.asarray(seeds, dtype=float)
     poly = as_convex_polygon(polygon)
     normals, offsets = _halfplanes(poly)
-    spacing = check_seeds(seeds, normals, offsets, 2)
     domain_area = polygon_area(poly)
+    spacing = check_seeds(seeds, normals, offsets, 2, domain_area)
     for cutoff in MIRROR_CUTOFFS * spacing:
-        tess = _try_voronoi_2d(seeds, normals, offsets, cutoff)
+        tess = _attempt(_try_voronoi_2d, seeds, normals, offsets, cutoff)
         if tess is not None and abs(tess.areas.sum() - domain_area) <= 1e-9 * domain_area:
             return tess
     raise GeometryError("seeds: the clipped Voronoi cells do not tile the domain")
+
+
+def _attempt(try_fn, seeds, normals, offsets, cutoff):
+    """One try at a mirror band; a Qhull failure in a narrow band tries a wider one."""
+    try:
+        return try_fn(seeds, normals, offsets, cutoff)
+    except GeometryError:
+        if np.isinf(cutoff):
+            raise
+        return None
 
 
 def _try_voronoi_2d(seeds, normals, offsets, cutoff) -> Tessellation2D | None:
@@ -262,9 +275,10 @@ def _fan_area_centroid(t: Tessellation2D) -> tuple[np.ndarray, np.ndarray]:
     tri = 0.5 * (a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0])
     area = np.bincount(cell, tri, minlength=n)
     mid = p + (a + b) / 3.0
-    centroid = np.column_stack(
-        [np.bincount(cell, tri * mid[:, k], minlength=n) for k in range(2)]
-    ) / area[:, None]
+    centroid = (
+        np.column_stack([np.bincount(cell, tri * mid[:, k], minlength=n) for k in range(2)])
+        / area[:, None]
+    )
     return area, centroid
 
 
@@ -287,10 +301,10 @@ def voronoi_3d(seeds, lower, upper) -> Tessellation3D:
         raise GeometryError(f"box: need lower < upper in every axis, got {lower} and {upper}")
     normals = np.vstack([-np.eye(3), np.eye(3)])
     offsets = np.concatenate([-lower, upper])
-    spacing = check_seeds(seeds, normals, offsets, 3)
     volume = float(np.prod(upper - lower))
+    spacing = check_seeds(seeds, normals, offsets, 3, volume)
     for cutoff in MIRROR_CUTOFFS * spacing:
-        tess = _try_voronoi_3d(seeds, normals, offsets, cutoff)
+        tess = _attempt(_try_voronoi_3d, seeds, normals, offsets, cutoff)
         if tess is not None and abs(_volume_3d(tess) - volume) <= 1e-9 * volume:
             return tess
     raise GeometryError("seeds: the clipped Voronoi cells do not tile the box")
@@ -337,7 +351,11 @@ def _sort_rings(points, verts, face, seeds, cells):
     # an in-plane basis per face, from the first vertex of each face
     first = np.concatenate([[0], np.cumsum(cnt[:, 0])[:-1]])
     u = e1[first]
-    u -= np.einsum("ij,ij->i", u, normal)[:, None] * normal / np.einsum("ij,ij->i", normal, normal)[:, None]
+    u -= (
+        np.einsum("ij,ij->i", u, normal)[:, None]
+        * normal
+        / np.einsum("ij,ij->i", normal, normal)[:, None]
+    )
     u /= np.linalg.norm(u, axis=1, keepdims=True)
     w = np.cross(normal, u)
     w /= np.linalg.norm(w, axis=1, keepdims=True)
@@ -368,9 +386,10 @@ def _volume_3d(t: Tessellation3D) -> float:
     cross = np.cross(xyz, xyz[nxt])
     vec = np.column_stack([np.bincount(face, cross[:, k], minlength=len(counts)) for k in range(3)])
     # orient each boundary face outward from its cell
-    mean = np.column_stack(
-        [np.bincount(face, xyz[:, k], minlength=len(counts)) for k in range(3)]
-    ) / counts[:, None]
+    mean = (
+        np.column_stack([np.bincount(face, xyz[:, k], minlength=len(counts)) for k in range(3)])
+        / counts[:, None]
+    )
     out = mean - t.seeds[t.face_cells[:, 0]]
     sign = np.sign(np.einsum("ij,ij->i", vec, out))
     return float(np.sum((sign * np.einsum("ij,ij->i", vec, mean))[bnd]) / 6.0)

@@ -72,7 +72,11 @@ def link_rows(asm: Assembly, ua, ta, ub, tb) -> sp.csr_matrix:
     """
     m = asm.n_links
     a, b = asm.links[:, 0], asm.links[:, 1]
-    blocks = [(c, p, off) for c, p, off in ((ua, a, 0), (ta, a, 3), (ub, b, 0), (tb, b, 3)) if c is not None]
+    blocks = [
+        (c, p, off)
+        for c, p, off in ((ua, a, 0), (ta, a, 3), (ub, b, 0), (tb, b, 3))
+        if c is not None
+    ]
     rows = np.tile(np.repeat(np.arange(m), 3), len(blocks))
     cols = np.concatenate(
         [((DOF_PER_PARTICLE * p + off)[:, None] + np.arange(3)).ravel() for _, p, off in blocks]

@@ -48,7 +48,9 @@ def strain(asm: Assembly, material: Material, options: Options) -> Strain:
     return Strain(NAME, sp.vstack(rows).tocsr(), weights)
 
 
-def energy(asm: Assembly, material: Material, options: Options, x: np.ndarray, rot: np.ndarray) -> float:
+def energy(
+    asm: Assembly, material: Material, options: Options, x: np.ndarray, rot: np.ndarray
+) -> float:
     a, b = asm.links[:, 0], asm.links[:, 1]
     na, nb = rotate(rot, asm.normals, a), rotate(rot, asm.normals, b)
     sa, sb = rotate(rot, asm.axis_s, a), rotate(rot, asm.axis_s, b)

@@ -22,7 +22,9 @@ def strain(asm: Assembly, material: Material, options: Options) -> Strain:
     return Strain(NAME, c, material.Ks * asm.areas / asm.distances)
 
 
-def energy(asm: Assembly, material: Material, options: Options, x: np.ndarray, rot: np.ndarray) -> float:
+def energy(
+    asm: Assembly, material: Material, options: Options, x: np.ndarray, rot: np.ndarray
+) -> float:
     """The nonlinear potential at positions ``x`` (N, 3) and rotations ``rot`` (N, 3, 3)."""
     a, b = asm.links[:, 0], asm.links[:, 1]
     dn = asm.distances - np.linalg.norm(x[b] - x[a], axis=1)

@@ -36,13 +36,19 @@ def strain(asm: Assembly, material: Material, options: Options) -> Strain:
     ]
     k = material.Ks * asm.areas / asm.distances
     factor = stiffness_factors(asm, options)
-    return Strain(NAME, sp.vstack(rows).tocsr(), np.concatenate([k * factor[:, 0], k * factor[:, 1]]))
+    return Strain(
+        NAME, sp.vstack(rows).tocsr(), np.concatenate([k * factor[:, 0], k * factor[:, 1]])
+    )
 
 
-def energy(asm: Assembly, material: Material, options: Options, x: np.ndarray, rot: np.ndarray) -> float:
+def energy(
+    asm: Assembly, material: Material, options: Options, x: np.ndarray, rot: np.ndarray
+) -> float:
     a, b = asm.links[:, 0], asm.links[:, 1]
     p = lever_point(asm, options)
-    delta = (x[b] + rotate(rot, p - asm.positions[b], b)) - (x[a] + rotate(rot, p - asm.positions[a], a))
+    delta = (x[b] + rotate(rot, p - asm.positions[b], b)) - (
+        x[a] + rotate(rot, p - asm.positions[a], a)
+    )
     k = material.Ks * asm.areas / asm.distances
     factor = stiffness_factors(asm, options)
     total = 0.0

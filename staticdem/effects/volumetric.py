@@ -27,7 +27,9 @@ def strain(asm: Assembly, material: Material, options: Options) -> Strain:
     return Strain(NAME, c.tocsr(), material.Kv * vtheta)
 
 
-def energy(asm: Assembly, material: Material, options: Options, x: np.ndarray, rot: np.ndarray) -> float:
+def energy(
+    asm: Assembly, material: Material, options: Options, x: np.ndarray, rot: np.ndarray
+) -> float:
     a, b = asm.links[:, 0], asm.links[:, 1]
     dn = asm.distances - np.linalg.norm(x[b] - x[a], axis=1)
     vtheta = rotation_volumes(asm, material, options)

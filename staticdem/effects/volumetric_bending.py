@@ -33,7 +33,9 @@ def strain(asm: Assembly, material: Material, options: Options) -> Strain:
     return Strain(NAME, sp.vstack(rows).tocsr(), np.tile(material.Kv * vtheta, 3))
 
 
-def energy(asm: Assembly, material: Material, options: Options, x: np.ndarray, rot: np.ndarray) -> float:
+def energy(
+    asm: Assembly, material: Material, options: Options, x: np.ndarray, rot: np.ndarray
+) -> float:
     a, b = asm.links[:, 0], asm.links[:, 1]
     ds = np.sqrt(asm.inertia_s / asm.areas)
     dt = np.sqrt(asm.inertia_t / asm.areas)
