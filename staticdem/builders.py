@@ -18,6 +18,13 @@ from .tessellation import voronoi_2d
 SEED_METHODS = ("lattice", "jittered", "poisson")
 
 
+def _positive(spec: dict, key: str, path: str, default: Any = ...) -> float:
+    value = _get(spec, key, path, default=default)
+    if not np.isfinite(value) or value <= 0:
+        raise SceneError(f"{path}.{key}: must be > 0, got {spec.get(key)!r}")
+    return value
+
+
 def _get(spec: dict, key: str, path: str, kind=float, default: Any = ...):
     if key not in spec:
         if default is ...:
@@ -60,6 +67,8 @@ def plate_outline(spec: dict, path: str = "geometry") -> np.ndarray:
             raise SceneError(f"{path}.polygon: expected a list of [x, y] pairs")
         return poly
     size = _vector(spec, "size", path, 2)
+    if np.any(size <= 0):
+        raise SceneError(f"{path}.size: every side must be > 0, got {spec['size']!r}")
     center = _vector(spec, "center", path, 2, default=[0.0, 0.0])
     lo, hi = center - size / 2, center + size / 2
     return np.array([[lo[0], lo[1]], [hi[0], lo[1]], [hi[0], hi[1]], [lo[0], hi[1]]])
@@ -70,7 +79,7 @@ def plate_seeds(spec: dict, polygon: np.ndarray, path: str = "geometry.seeds") -
     method = _get(spec, "method", path, kind=str, default="jittered")
     if method not in SEED_METHODS:
         raise SceneError(f"{path}.method: expected one of {SEED_METHODS}, got {method!r}")
-    spacing = _get(spec, "spacing", path)
+    spacing = _positive(spec, "spacing", path)
     seed = _get(spec, "seed", path, kind=int, default=0)
     lo, hi = polygon.min(axis=0), polygon.max(axis=0)
     try:
@@ -121,11 +130,10 @@ def build_geometry(spec: dict, path: str = "geometry") -> Assembly:
     seeds_spec = spec.get("seeds", {})
     try:
         if kind == "plate":
+            thickness = _positive(spec, "thickness", path)
             polygon = plate_outline(spec, path)
             points = plate_seeds(seeds_spec, polygon, f"{path}.seeds")
-            return plate_from_tessellation(
-                voronoi_2d(points, polygon), _get(spec, "thickness", path)
-            )
+            return plate_from_tessellation(voronoi_2d(points, polygon), thickness)
         if kind == "beam":
             return _beam(spec, seeds_spec, path)
         if kind == "block":
@@ -149,10 +157,10 @@ def _section(spec: dict, path: str) -> np.ndarray:
 
 
 def _beam(spec, seeds_spec, path) -> Assembly:
-    length = _get(spec, "length", path)
+    length = _positive(spec, "length", path)
     section = _section(spec.get("section", {}), f"{path}.section")
     sp = f"{path}.seeds"
-    spacing = _get(seeds_spec, "spacing", sp)
+    spacing = _positive(seeds_spec, "spacing", sp)
     n = round(length / spacing)
     if n < 2:
         raise SceneError(
@@ -176,11 +184,13 @@ def _beam(spec, seeds_spec, path) -> Assembly:
 
 def _block(spec, seeds_spec, path) -> Assembly:
     size = _vector(spec, "size", path, 3)
+    if np.any(size <= 0):
+        raise SceneError(f"{path}.size: every side must be > 0, got {spec['size']!r}")
     center = _vector(spec, "center", path, 3, default=[0.0, 0.0, 0.0])
     lo, hi = center - size / 2, center + size / 2
     sp = f"{path}.seeds"
     method = _get(seeds_spec, "method", sp, kind=str, default="jittered")
-    spacing = _get(seeds_spec, "spacing", sp)
+    spacing = _positive(seeds_spec, "spacing", sp)
     seed = _get(seeds_spec, "seed", sp, kind=int, default=0)
     if method == "poisson":
         points = sd.poisson_disk(lo, hi, spacing, seed=seed)

@@ -222,7 +222,7 @@ def _report(summary: dict) -> str:
     lines = [
         f"{summary['scene']}: {summary['n_particles']} particles, {summary['n_links']} links, "
         f"{summary['n_dofs'] - summary['n_held_dofs']} free DOFs",
-        f"effects: {', '.join(summary['effects'])}",
+        *summary["simulated"],
         f"solver {summary['solver']['method']}: residual {summary['residual']:.2e}, "
         f"{summary['solver']['iterations']} iteration(s)",
         "time: " + ", ".join(f"{k} {v:.3f} s" for k, v in summary["seconds"].items()),

@@ -20,14 +20,15 @@ from typing import Any
 import numpy as np
 
 from . import analytic
-from .assembly import DOF_NAMES, stiffness
+from .assembly import DOF_NAMES, rigid_modes, strains
 from .builders import build_geometry
 from .effects import EFFECTS, Options
 from .errors import SceneError
 from .geometry import Assembly
 from .material import Material
 from .post import probe
-from .solve import Solution, SolverSettings, check_supports, solve
+from .solve import LinearSolver, Solution, SolverSettings, check_supports
+from .subsystems import Subsystem, auto_effects, build_subsystems, clean, describe, dof_groups
 from .supports import Constraints, constraints, load_vector
 
 _REGION = {
@@ -79,12 +80,19 @@ SCHEMA: dict[str, Any] = {
             **_REGION,
         }
     ],
-    "solver": {"method": None, "tol": None, "maxiter": None},
+    "solver": {"method": None, "tol": None, "maxiter": None, "reduce": None},
     "probes": [{"name": None, "point": None, "method": None, "radius": None}],
     "reference": {"type": None, "center": None, "radius": None, "pressure": None},
 }
 ALL_EFFECTS = tuple(EFFECTS)
 REFERENCES = ("clamped_circular_plate",)
+
+
+def suggest(word: str, known: list[str]) -> list[str]:
+    """The known name closest to ``word``, ignoring case; empty when none is close."""
+    lowered = {k.lower(): k for k in known}
+    close = difflib.get_close_matches(word.lower(), list(lowered), n=1)
+    return [lowered[c] for c in close]
 
 
 def check_keys(data: Any, schema: Any, path: str = "") -> None:
@@ -104,7 +112,7 @@ def check_keys(data: Any, schema: Any, path: str = "") -> None:
     for key, value in data.items():
         here = f"{path}.{key}" if path else str(key)
         if key not in schema:
-            close = difflib.get_close_matches(str(key), list(schema), n=1)
+            close = suggest(str(key), list(schema))
             hint = (
                 f"; did you mean {close[0]!r}?" if close else f"; known keys: {', '.join(schema)}"
             )
@@ -122,6 +130,7 @@ class Scene:
     options: dict
     solver: SolverSettings
     name: str = "scene"
+    dropped: dict[str, str] = field(default_factory=dict)  # effect -> why "auto" left it out
 
 
 @dataclass
@@ -136,6 +145,8 @@ class Result:
     timings: dict[str, float]
     probes: dict[str, dict[str, float]] = field(default_factory=dict)
     reference: dict[str, float] | None = None
+    simulated: list[str] = field(default_factory=list)  # what was solved, and why the rest was not
+    subsystems: list[dict] = field(default_factory=list)
 
     def summary(self) -> dict:
         """The JSON-ready summary written to ``summary.json``."""
@@ -154,6 +165,8 @@ class Result:
                 "iterations": self.solution.iterations,
                 "convergence_factor": self.solution.convergence_factor,
             },
+            "simulated": self.simulated,
+            "subsystems": self.subsystems,
             "residual": self.solution.residual,
             "residual_floor": self.solution.residual_floor,
             "seconds": self.timings,
@@ -186,16 +199,20 @@ def load_scene(source: str | Path | dict) -> Scene:
             raise SceneError(f"material.{key}: missing required key")
     material = Material(mat["E"], mat["nu"], mat.get("density", 1.0))
     eff = data.get("effects", {})
-    include = eff.get("include", "all")
+    include = eff.get("include", "auto")
+    dropped: dict[str, str] = {}
     if include == "all":
         include = list(ALL_EFFECTS)
+    elif include == "auto":
+        auto, dropped = auto_effects(material)
+        include = list(auto)
     if not isinstance(include, list) or not include:
         raise SceneError(
             f'effects.include: expected "all" or a non-empty list of {ALL_EFFECTS}, got {include!r}'
         )
     for name_ in include:
         if name_ not in EFFECTS:
-            close = difflib.get_close_matches(str(name_), ALL_EFFECTS, n=1)
+            close = suggest(str(name_), list(ALL_EFFECTS))
             hint = f"; did you mean {close[0]!r}?" if close else ""
             raise SceneError(f"effects.include: unknown effect {name_!r}{hint}")
     options = {
@@ -212,9 +229,12 @@ def load_scene(source: str | Path | dict) -> Scene:
             raise SceneError(f"effects.{key}: expected one of {choices}, got {options[key]!r}")
     sol = data.get("solver", {})
     solver = SolverSettings(
-        sol.get("method", "direct"), sol.get("tol", 1e-8), sol.get("maxiter", 2000)
+        sol.get("method", "direct"),
+        sol.get("tol", 1e-8),
+        sol.get("maxiter", 2000),
+        sol.get("reduce", True),
     )
-    return Scene(data, material, tuple(dict.fromkeys(include)), options, solver, name)
+    return Scene(data, material, tuple(dict.fromkeys(include)), options, solver, name, dropped)
 
 
 def _bool(table: dict, key: str, default: bool) -> bool:
@@ -253,12 +273,15 @@ def run(
         locking_reduction=scene.options["locking_reduction"],
         torsion=scene.options["torsion"],
         lever=scene.options["lever"],
-        clamped=held.rotation_clamped if scene.options["boundary_volume"] else None,
+        clamped=held.clamped if scene.options["boundary_volume"] else None,
     )
-    K = stage("assembly", stiffness, asm, scene.material, scene.effects, opts)
-    sol = stage("solve", solve, K, f, held, scene.solver, asm.positions)
+    systems, idle = stage("assembly", _subsystems, asm, scene, opts, f, held)
+    sol, reports = stage("solve", _solve_subsystems, systems, scene.solver, asm, f.size, held)
+    simulated = describe(scene.effects, scene.dropped, systems, idle)
+    for line in simulated:
+        say(line)
     u = sol.u.reshape(-1, 6)
-    result = Result(scene, asm, u, held, sol, timings)
+    result = Result(scene, asm, u, held, sol, timings, simulated=simulated, subsystems=reports)
     t0 = time.perf_counter()
     for k, spec in enumerate(data.get("probes", [])):
         name = str(spec.get("name", f"probe{k}"))
@@ -270,6 +293,64 @@ def run(
         result.reference = reference_errors(result, data["reference"])
     timings["post"] = time.perf_counter() - t0
     return result
+
+
+def _subsystems(asm: Assembly, scene: Scene, opts: Options, f: np.ndarray, held: Constraints):
+    """The loaded decoupled groups' free systems (one group of all 6 DOF types if not reducing)."""
+    parts = [clean(s) for s in strains(asm, scene.material, scene.effects, opts)]
+    groups = dof_groups([p.operator for p in parts]) if scene.solver.reduce else [tuple(range(6))]
+    return build_subsystems(parts, f, held.mask, held.values, groups)
+
+
+def _solve_subsystems(
+    systems: list[Subsystem],
+    settings: SolverSettings,
+    asm: Assembly,
+    n_dofs: int,
+    held: Constraints,
+) -> tuple[Solution, list[dict]]:
+    """Solve each group on its own; combine into one displacement vector and residual."""
+    t0 = time.perf_counter()
+    u = held.values.copy()
+    modes = rigid_modes(asm.positions)
+    reports, num, den, floor_num = [], 0.0, 0.0, 0.0
+    iters, factors = 0, []
+    for system in systems:
+        solver = LinearSolver(system.K, settings, modes[system.dofs], system.dofs)
+        x, rep = solver.solve(system.rhs)
+        u[system.dofs] = x
+        norm_b = float(np.linalg.norm(system.rhs))
+        num += (rep.residual * norm_b) ** 2
+        floor_num += (rep.residual_floor * norm_b) ** 2
+        den += norm_b**2
+        iters = max(iters, rep.iterations)
+        if rep.convergence_factor is not None:
+            factors.append(rep.convergence_factor)
+        reports.append(
+            {
+                "name": system.name,
+                "free_dofs": int(system.dofs.size),
+                "method": rep.method,
+                "residual": rep.residual,
+                "iterations": rep.iterations,
+                "convergence_factor": rep.convergence_factor,
+                "strain_rows": system.rows_kept,
+                "strain_rows_total": system.rows_total,
+            }
+        )
+    residual = float(np.sqrt(num / den)) if den else 0.0
+    floor = float(np.sqrt(floor_num / den)) if den else 0.0
+    method = "+".join(sorted({r["method"] for r in reports})) or settings.method
+    sol = Solution(
+        u,
+        residual,
+        method,
+        iters,
+        time.perf_counter() - t0,
+        max(factors) if factors else None,
+        floor,
+    )
+    return sol, reports
 
 
 def _check_loads(f: np.ndarray, held: Constraints) -> None:

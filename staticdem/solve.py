@@ -8,6 +8,7 @@ rigidly makes K singular, and the error names those motions.
 from __future__ import annotations
 
 import time
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -39,6 +40,7 @@ class SolverSettings:
     method: str = "direct"
     tol: float = 1e-8
     maxiter: int = 2000
+    reduce: bool = True
 
     def __post_init__(self) -> None:
         if self.method not in SOLVERS:
@@ -47,6 +49,8 @@ class SolverSettings:
             raise SceneError(f"solver.tol: must be in (0, 1), got {self.tol!r}")
         if not (isinstance(self.maxiter, int) and self.maxiter > 0):
             raise SceneError(f"solver.maxiter: must be a positive integer, got {self.maxiter!r}")
+        if not isinstance(self.reduce, bool):
+            raise SceneError(f"solver.reduce: expected true or false, got {self.reduce!r}")
 
 
 @dataclass(frozen=True)
@@ -65,8 +69,10 @@ class Solution:
 def free_rigid_motions(asm: Assembly, held: Constraints) -> list[str]:
     """Rigid motions that the supports leave free, per connected group of particles.
 
-    A group's rigid modes restricted to its held DOFs must have full rank (6); each
-    missing rank is a free motion, named by the mode it is closest to.
+    A group's rigid modes, taken about the centroid of its held particles and
+    restricted to its held DOFs, must have rank 6; the null space is what is free.
+    Each free motion is named as a translation or a rotation about x, y or z through
+    that centroid when the null space contains it; otherwise by its direction.
     """
     n = asm.n_particles
     graph = sp.csr_matrix((np.ones(asm.n_links), (asm.links[:, 0], asm.links[:, 1])), shape=(n, n))
@@ -75,23 +81,47 @@ def free_rigid_motions(asm: Assembly, held: Constraints) -> list[str]:
     free = []
     for g in range(n_groups):
         members = np.flatnonzero(label == g)
-        modes = rigid_modes(asm.positions[members]).reshape(len(members), 6, 6)
-        rows = modes[mask[members]]  # (held DOFs of the group, 6)
-        if len(rows):
-            scaled = rows / np.maximum(np.abs(rows).max(axis=0), 1e-300)
-            # the 6 x 6 Gram matrix has the same null space, at no cost in the row count
-            ev, vec = np.linalg.eigh(scaled.T @ scaled)
-            null = vec[:, ev <= 1e-12 * max(ev.max(), 1.0)].T
-        else:
-            null = np.eye(6)
-        for v in null:
-            where = (
-                f"group of {len(members)} particle(s) around particle {members[0]}"
-                if n_groups > 1
-                else "the assembly"
-            )
-            free.append(f"{MOTION_NAMES[int(np.argmax(np.abs(v)))]} of {where}")
+        where = (
+            f"group of {len(members)} particle(s) around particle {members[0]}"
+            if n_groups > 1
+            else "the assembly"
+        )
+        free += [
+            f"{name} of {where}" for name in _null_motions(asm.positions[members], mask[members])
+        ]
     return free
+
+
+def _null_motions(x: np.ndarray, mask: np.ndarray) -> list[str]:
+    touched = mask.any(axis=1)
+    center = x[touched].mean(axis=0) if touched.any() else x.mean(axis=0)
+    rows = rigid_modes(x, center).reshape(len(x), 6, 6)[mask]
+    if not len(rows):
+        return list(MOTION_NAMES)
+    scale = np.maximum(np.abs(rows).max(axis=0), 1e-300)
+    scaled = rows / scale
+    # the 6 x 6 Gram matrix has the same null space, at no cost in the row count
+    ev, vec = np.linalg.eigh(scaled.T @ scaled)
+    null = vec[:, ev <= 1e-12 * max(ev.max(), 1.0)]
+    if not null.shape[1]:
+        return []
+    inside = (
+        np.linalg.norm(null @ null.T - np.eye(6), axis=0) < 1e-6
+    )  # unit motions in the null space
+    if np.count_nonzero(inside) == null.shape[1]:
+        return [MOTION_NAMES[k] for k in np.flatnonzero(inside)]
+    names = []
+    for v in (null / scale[:, None]).T:
+        kind, part = (
+            ("rotation about", v[3:])
+            if np.linalg.norm(v[3:]) > 1e-9 * np.linalg.norm(v)
+            else ("translation along", v[:3])
+        )
+        axis = part / np.linalg.norm(part)
+        names.append(
+            f"{kind} ({axis[0]:.3g}, {axis[1]:.3g}, {axis[2]:.3g}) through {np.round(center, 6).tolist()}"
+        )
+    return names
 
 
 def check_supports(asm: Assembly, held: Constraints) -> None:
@@ -111,45 +141,177 @@ def solve(
     settings: SolverSettings,
     positions: np.ndarray,
 ) -> Solution:
-    """Solve K u = f for the free DOFs, with u = held.values on the held ones.
+    """Solve K u = f for the free DOFs of a full 6-DOF K, with u = held.values on the held ones.
 
     Raises
     ------
     SolverError
-        If the relative residual ||K_ff u_f - b|| / ||b|| exceeds ``settings.tol``.
+        If the relative residual ||K_ff u_f - b|| / ||b|| exceeds ``settings.tol``
+        (and the rounding floor, see :func:`residual_floor`).
     """
     start = time.perf_counter()
     free = ~held.mask
     u = held.values.copy()
     b = f[free] - K[free][:, held.mask] @ held.values[held.mask]
     kff = K[free][:, free].tocsr()
-    zero_diag = np.flatnonzero(kff.diagonal() <= 0)
-    if zero_diag.size:
-        dof = np.flatnonzero(free)[zero_diag[0]]
-        raise SingularSystemError(
-            f"effects: DOF {('ux', 'uy', 'uz', 'rx', 'ry', 'rz')[dof % 6]} of particle {dof // 6} "
-            "has no stiffness; the listed effects leave it free (add bending or shear)"
-        )
-    norm_b = float(np.linalg.norm(b))
-    if norm_b == 0.0:
-        return Solution(u, 0.0, settings.method, 0, time.perf_counter() - start)
-    if settings.method == "direct":
-        x, iters, factor = _direct(kff, b, settings.tol), 1, None
-    else:
-        x, iters, factor = _amg(kff, b, settings, positions, free)
-    if not np.all(np.isfinite(x)):
-        raise SolverError(
-            f"solver.{settings.method}: the solution is not finite (K is singular or near it)"
-        )
-    residual = float(np.linalg.norm(kff @ x - b)) / norm_b
-    floor = residual_floor(kff, x, norm_b)
-    if residual > max(settings.tol, floor):
-        raise SolverError(
-            f"solver.{settings.method}: relative residual {residual:.3g} is above solver.tol = "
-            f"{settings.tol:g} (and above the rounding floor {floor:.2g})"
-        )
+    near_null = rigid_modes(positions)[free]
+    x, report = LinearSolver(kff, settings, near_null, np.flatnonzero(free)).solve(b)
     u[free] = x
-    return Solution(u, residual, settings.method, iters, time.perf_counter() - start, factor, floor)
+    return Solution(
+        u,
+        report.residual,
+        report.method,
+        report.iterations,
+        time.perf_counter() - start,
+        report.convergence_factor,
+        report.residual_floor,
+    )
+
+
+@dataclass(frozen=True)
+class SolveReport:
+    """How one linear solve went."""
+
+    method: str
+    residual: float
+    residual_floor: float
+    iterations: int
+    convergence_factor: float | None = None
+
+
+class LinearSolver:
+    """A factorisation or AMG hierarchy of K_ff, built once and reused.
+
+    ``solve(b)`` takes one right-hand side or several (columns), so load cases share
+    the setup. ``with_matrix(K2)`` keeps an AMG hierarchy as the preconditioner of a
+    new matrix with the same pattern (a nu sweep); a direct solver refactorises.
+    When AMG stagnates (thin plates are its hard case) the solve falls back to the
+    direct solver with a warning that says why.
+
+    Parameters
+    ----------
+    K : free-DOF stiffness, symmetric positive definite.
+    settings : the method and tolerance.
+    near_null : (n, k) rigid-body modes on these DOFs, AMG's near-null space.
+    dofs : global indices of the rows (for error messages).
+    """
+
+    def __init__(
+        self,
+        K: sp.csr_matrix,
+        settings: SolverSettings,
+        near_null: np.ndarray,
+        dofs: np.ndarray,
+        hint: str = "",
+    ) -> None:
+        self.K, self.settings, self.dofs, self.hint = K.tocsr(), settings, dofs, hint
+        self.near_null = near_null[:, np.linalg.norm(near_null, axis=0) > 0]
+        self._check_diagonal()
+        self._lu = self._ml = None
+        self.method = settings.method
+        if settings.method == "direct":
+            self._lu = _factorise(self.K)
+        else:
+            self._scale = 1.0 / np.sqrt(self.K.diagonal())
+            self._ml = _hierarchy(self._scaled(self.K), self.near_null / self._scale[:, None])
+
+    def _scaled(self, K):
+        d = sp.diags(self._scale)
+        return (d @ K @ d).tocsr()
+
+    def with_matrix(self, K: sp.csr_matrix) -> LinearSolver:
+        """The same solver for a new K of the same pattern, reusing an AMG hierarchy."""
+        if self._ml is None:
+            return LinearSolver(K, self.settings, self.near_null, self.dofs, self.hint)
+        other = object.__new__(LinearSolver)
+        other.__dict__.update(self.__dict__)
+        other.K = K.tocsr()
+        other._check_diagonal()
+        other._scale = self._scale  # the old scaling and hierarchy precondition the new K
+        return other
+
+    def _check_diagonal(self) -> None:
+        zero = np.flatnonzero(self.K.diagonal() <= 0)
+        if zero.size:
+            dof = int(self.dofs[zero[0]])
+            raise SingularSystemError(
+                f"effects: DOF {('ux', 'uy', 'uz', 'rx', 'ry', 'rz')[dof % 6]} of particle {dof // 6} "
+                "has no stiffness; the listed effects leave it free (add bending or shear)"
+            )
+
+    def solve(self, b: np.ndarray) -> tuple[np.ndarray, SolveReport]:
+        """x with K x = b (b of shape (n,) or (n, k)); raises SolverError above tolerance."""
+        b = np.asarray(b, float)
+        cols = b.reshape(len(b), -1)
+        xs, reports = [], []
+        for col in cols.T:
+            x, report = self._solve_one(col)
+            xs.append(x)
+            reports.append(report)
+        x = np.column_stack(xs).reshape(b.shape)
+        worst = max(reports, key=lambda r: r.residual)
+        return x, worst
+
+    def _solve_one(self, b: np.ndarray) -> tuple[np.ndarray, SolveReport]:
+        norm_b = float(np.linalg.norm(b))
+        if norm_b == 0.0:
+            return np.zeros_like(b), SolveReport(self.method, 0.0, 0.0, 0)
+        iters, factor = 1, None
+        if self._lu is not None:
+            x = _refine(self.K, self._lu, b, self.settings.tol)
+        else:
+            x, iters, factor = self._amg(b)
+            if x is None:
+                warnings.warn(
+                    f"solver.amg: CG did not reach solver.tol = {self.settings.tol:g} in {iters} "
+                    f"iterations (convergence factor {factor:.3f}; thin plates are AMG's hard case); "
+                    "falling back to the direct solver",
+                    stacklevel=3,
+                )
+                self._lu, self.method = _factorise(self.K), "direct (amg fallback)"
+                return self._solve_one(b)
+        return x, self._report(x, b, norm_b, iters, factor)
+
+    def _amg(self, b):
+        """AMG-preconditioned CG; x is None when CG did not reach the tolerance."""
+        residuals: list[float] = []
+        d = self._scale
+        y = self._ml.solve(
+            d * b,
+            tol=0.5 * self.settings.tol,
+            accel="cg",
+            maxiter=self.settings.maxiter,
+            residuals=residuals,
+        )
+        iters = max(len(residuals) - 1, 0)
+        factor = (
+            (residuals[-1] / residuals[0]) ** (1.0 / iters) if iters and residuals[0] > 0 else 0.0
+        )
+        x = d * y
+        norm_b = np.linalg.norm(b)
+        ok = np.all(np.isfinite(x)) and np.linalg.norm(self.K @ x - b) <= norm_b * max(
+            self.settings.tol, residual_floor(self.K, x, norm_b)
+        )
+        return (x if ok else None), iters, factor
+
+    def _report(self, x, b, norm_b, iters, factor) -> SolveReport:
+        if not np.all(np.isfinite(x)):
+            raise SingularSystemError(
+                f"solver.{self.method}: the solution is not finite; K is singular{self.hint}"
+            )
+        residual = float(np.linalg.norm(self.K @ x - b)) / norm_b
+        floor = residual_floor(self.K, x, norm_b)
+        if residual > max(self.settings.tol, floor):
+            if residual > 1e-3:
+                raise SingularSystemError(
+                    f"solver.{self.method}: relative residual {residual:.3g}: K is singular or nearly so, "
+                    f"the effects leave mechanisms{self.hint}"
+                )
+            raise SolverError(
+                f"solver.{self.method}: relative residual {residual:.3g} is above solver.tol = "
+                f"{self.settings.tol:g} (and above the rounding floor {floor:.2g})"
+            )
+        return SolveReport(self.method, residual, floor, iters, factor)
 
 
 def residual_floor(kff: sp.csr_matrix, x: np.ndarray, norm_b: float) -> float:
@@ -163,11 +325,11 @@ def residual_floor(kff: sp.csr_matrix, x: np.ndarray, norm_b: float) -> float:
     return float(np.finfo(float).eps * np.linalg.norm(abs(kff) @ np.abs(x)) / norm_b)
 
 
-def _direct(kff: sp.csr_matrix, b: np.ndarray, tol: float) -> np.ndarray:
+def _factorise(kff: sp.csr_matrix):
     # K is symmetric positive definite: a symmetric ordering without pivoting is an
     # LDL^T in effect, with a third of the fill of the default column ordering
     try:
-        lu = spl.splu(
+        return spl.splu(
             kff.tocsc(),
             permc_spec="MMD_AT_PLUS_A",
             diag_pivot_thresh=0.0,
@@ -175,6 +337,9 @@ def _direct(kff: sp.csr_matrix, b: np.ndarray, tol: float) -> np.ndarray:
         )
     except RuntimeError as exc:
         raise SingularSystemError(f"solver.direct: K is singular ({exc})") from None
+
+
+def _refine(kff, lu, b: np.ndarray, tol: float) -> np.ndarray:
     x = lu.solve(b)
     norm_b = np.linalg.norm(b)
     # iterative refinement recovers the digits that thin plates and nu near 0.5 cost
@@ -186,18 +351,7 @@ def _direct(kff: sp.csr_matrix, b: np.ndarray, tol: float) -> np.ndarray:
     return x
 
 
-def _amg(kff, b, settings, positions, free):
+def _hierarchy(a: sp.csr_matrix, near_null: np.ndarray):
     import pyamg
 
-    # symmetric Jacobi scaling: translations and rotations differ by a length squared
-    d = 1.0 / np.sqrt(kff.diagonal())
-    a = (sp.diags(d) @ kff @ sp.diags(d)).tocsr()
-    modes = rigid_modes(positions)[free] / d[:, None]
-    ml = pyamg.smoothed_aggregation_solver(a, B=modes, symmetry="symmetric", max_coarse=500)
-    residuals: list[float] = []
-    y = ml.solve(
-        d * b, tol=settings.tol * 0.5, accel="cg", maxiter=settings.maxiter, residuals=residuals
-    )
-    iters = max(len(residuals) - 1, 0)
-    factor = (residuals[-1] / residuals[0]) ** (1.0 / iters) if iters and residuals[0] > 0 else None
-    return d * y, iters, factor
+    return pyamg.smoothed_aggregation_solver(a, B=near_null, symmetry="symmetric", max_coarse=500)

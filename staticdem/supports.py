@@ -33,16 +33,12 @@ class Constraints:
 
     mask: np.ndarray
     values: np.ndarray
+    clamped: np.ndarray  # (N,) particles of a "clamped" support: built into a rigid wall
 
     @property
     def particles(self) -> np.ndarray:
         """(N,) mask of particles with any held DOF."""
         return self.mask.reshape(-1, 6).any(axis=1)
-
-    @property
-    def rotation_clamped(self) -> np.ndarray:
-        """(N,) mask of particles whose three rotations are all held."""
-        return self.mask.reshape(-1, 6)[:, 3:].all(axis=1)
 
 
 def _num(spec, key, path, default=...):
@@ -143,7 +139,9 @@ def _side(asm: Assembly, side, path: str, tol: float) -> np.ndarray:
 def constraints(asm: Assembly, supports: list, path: str = "supports") -> Constraints:
     """Build the held-DOF mask and values from a list of support tables.
 
-    Each table has a region (see :func:`select`) and ``kind``: "clamped" (all 6 DOFs),
+    Each table has a region (see :func:`select`) and ``kind``: "clamped" (all 6 DOFs
+    held at zero: the body is built into a rigid wall there, which the volumetric
+    strains' boundary treatment keys on),
     "simply_supported" or "pinned" (the 3 translations), "fixed" (the DOFs listed in
     ``dofs``, among ux uy uz rx ry rz) or "prescribed" (``displacement`` [3] and/or
     ``rotation`` [3] held at the given values).
@@ -151,6 +149,7 @@ def constraints(asm: Assembly, supports: list, path: str = "supports") -> Constr
     n = asm.n_particles
     mask = np.zeros((n, 6), bool)
     values = np.zeros((n, 6))
+    clamped = np.zeros(n, bool)
     if not isinstance(supports, list):
         raise SceneError(
             f"{path}: expected a list of tables ([[supports]]), got {type(supports).__name__}"
@@ -176,11 +175,13 @@ def constraints(asm: Assembly, supports: list, path: str = "supports") -> Constr
             mask[np.ix_(sel, cols)] = True
             values[np.ix_(sel, cols)] = vals
             continue
+        if kind == "clamped":
+            clamped |= sel
         dofs = spec.get("dofs") if kind == "fixed" else SUPPORT_KINDS[kind]
         if not isinstance(dofs, list | tuple) or not dofs or any(d not in DOF_NAMES for d in dofs):
             raise SceneError(f"{p}.dofs: expected a list from {DOF_NAMES}, got {dofs!r}")
         mask[np.ix_(sel, [DOF_NAMES.index(d) for d in dofs])] = True
-    return Constraints(mask.ravel(), values.ravel())
+    return Constraints(mask.ravel(), values.ravel(), clamped)
 
 
 def load_vector(asm: Assembly, loads: list, density: float, path: str = "loads") -> np.ndarray:

@@ -179,7 +179,9 @@ def test_irregular_block_patch_error_is_documented(nu):
     assert np.all(np.isfinite(u))
     err = np.linalg.norm(u[free, :3] - exact[free, :3]) / np.linalg.norm(exact[free, :3])
     rot = np.abs(u[free, 3:]).max() / np.abs(eps).max()
-    print(f"irregular block patch, nu = {nu}: displacement error {err:.3%}, rotation {rot:.3%} of max|eps|")
+    print(
+        f"irregular block patch, nu = {nu}: displacement error {err:.3%}, rotation {rot:.3%} of max|eps|"
+    )
     lower, upper = IRREGULAR_BLOCK_BOUNDS[nu]
     assert lower < err < upper
     assert 1e-3 < rot < 0.25
@@ -205,8 +207,14 @@ def test_regular_block_energy_density_is_isotropic_elasticity(nu):
     small = 1e-4 * q / np.abs(q).max()
     k = stiffness(asm, mat, ALL, Options())
     quad = 0.5 * small.ravel() @ (k @ small.ravel())
-    nonlinear = energy(asm, mat, ALL, Options(), asm.positions + small[:, :3],
-                       np.broadcast_to(np.eye(3), (asm.n_particles, 3, 3)))
+    nonlinear = energy(
+        asm,
+        mat,
+        ALL,
+        Options(),
+        asm.positions + small[:, :3],
+        np.broadcast_to(np.eye(3), (asm.n_particles, 3, 3)),
+    )
     assert nonlinear == pytest.approx(quad, rel=1e-3)
 
 
@@ -253,7 +261,9 @@ def test_irregular_plate_curvature_patch_is_exact_at_nu_zero():
         u = patch_solve(asm, Material(E_MODULUS, 0.0), exact, held)
         assert np.abs(u[free] - exact[free]).max() <= 1e-9 * scale
         # measured: 16 % and 18 % with J = I^s + I^t (mesh seeds 1, 2)
-        polar = patch_solve(asm, Material(E_MODULUS, 0.0), exact, held, options=Options(torsion="polar"))
+        polar = patch_solve(
+            asm, Material(E_MODULUS, 0.0), exact, held, options=Options(torsion="polar")
+        )
         assert np.abs(polar[free] - exact[free]).max() > 0.05 * scale
 
 

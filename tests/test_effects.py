@@ -100,7 +100,10 @@ def dof_scale(asm) -> np.ndarray:
 def mixed_difference(energy, v, w, step):
     """v^T H w by the central 4-point mixed difference."""
     return (
-        energy(step * (v + w)) - energy(step * (v - w)) - energy(step * (w - v)) + energy(-step * (v + w))
+        energy(step * (v + w))
+        - energy(step * (v - w))
+        - energy(step * (w - v))
+        + energy(-step * (v + w))
     ) / (4.0 * step * step)
 
 
@@ -149,9 +152,14 @@ def full_fd_hessian(energy, n_dof, scale, step=STEP):
     eye = np.diag(scale)
     for i in range(n_dof):
         for j in range(i, n_dof):
-            h[i, j] = h[j, i] = mixed_difference(energy, eye[i], eye[j], step) if i != j else (
-                energy(2 * step * eye[i]) - 2 * energy(0 * eye[i]) + energy(-2 * step * eye[i])
-            ) / (4 * step * step)
+            h[i, j] = h[j, i] = (
+                mixed_difference(energy, eye[i], eye[j], step)
+                if i != j
+                else (
+                    energy(2 * step * eye[i]) - 2 * energy(0 * eye[i]) + energy(-2 * step * eye[i])
+                )
+                / (4 * step * step)
+            )
     return h
 
 
@@ -197,7 +205,9 @@ def test_weights_and_symmetry(kind, nu, which):
         assert np.all(np.isfinite(s.weights)) and np.all(s.weights >= 0)
         assert np.all(np.isfinite(s.operator.data))
         k = s.stiffness()
-        np.testing.assert_allclose(k.toarray(), (s.operator.T @ sp.diags(s.weights) @ s.operator).toarray())
+        np.testing.assert_allclose(
+            k.toarray(), (s.operator.T @ sp.diags(s.weights) @ s.operator).toarray()
+        )
         assert sp.linalg.norm(k - k.T) <= 1e-14 * max(sp.linalg.norm(k), 1e-300)
         total = total + k
     # assembly.stiffness is the sum of the effects
@@ -379,7 +389,7 @@ def test_torsion_auto_on_block_and_beam_is_polar():
 def test_torsion_thickness_on_block_raises():
     with pytest.raises(SceneError, match="thickness"):
         torsion_constant(small_assembly("block"), Options(torsion="thickness"))
-    with pytest.raises(SceneError, match="effects.torsion"):
+    with pytest.raises(SceneError, match=r"^effects\.torsion"):
         torsion_constant(small_assembly("plate"), Options(torsion="warping"))
 
 

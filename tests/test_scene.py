@@ -13,8 +13,21 @@ from staticdem import analytic
 from staticdem.errors import SceneError, StaticDemError
 from staticdem.scene import load_scene, run
 
-SUMMARY_KEYS = {"scene", "kind", "n_particles", "n_links", "n_dofs", "n_held_dofs", "effects",
-                "options", "solver", "residual", "seconds", "probes", "reference"}
+SUMMARY_KEYS = {
+    "scene",
+    "kind",
+    "n_particles",
+    "n_links",
+    "n_dofs",
+    "n_held_dofs",
+    "effects",
+    "options",
+    "solver",
+    "residual",
+    "seconds",
+    "probes",
+    "reference",
+}
 STAGES = {"geometry", "supports", "assembly", "solve", "post"}
 
 
@@ -33,8 +46,12 @@ def small_scene() -> dict:
     """A quick plate scene (about 100 particles) to mutate in the refusal tests."""
     return {
         "title": "small",
-        "geometry": {"kind": "plate", "size": [5.0, 5.0], "thickness": 0.1,
-                     "seeds": {"method": "jittered", "spacing": 0.5, "jitter": 0.2, "seed": 1}},
+        "geometry": {
+            "kind": "plate",
+            "size": [5.0, 5.0],
+            "thickness": 0.1,
+            "seeds": {"method": "jittered", "spacing": 0.5, "jitter": 0.2, "seed": 1},
+        },
         "material": {"E": 1.0e7, "nu": 0.3},
         "effects": {"include": "all"},
         "supports": [{"kind": "clamped", "outside_circle": {"center": [0.0, 0.0], "radius": 2.0}}],
@@ -54,7 +71,9 @@ def test_case_centre_deflection(case_result):
     ref = case_result.reference
     assert ref["w_center"] == pytest.approx(uz, rel=1e-12)
     assert ref["w_center_reference"] == pytest.approx(1.0e-4, rel=1e-9)
-    assert ref["rel_error_center"] == pytest.approx((uz - ref["w_center_reference"]) / ref["w_center_reference"])
+    assert ref["rel_error_center"] == pytest.approx(
+        (uz - ref["w_center_reference"]) / ref["w_center_reference"]
+    )
     assert 0 < ref["rms_rel_error"] <= ref["max_rel_error"] < 0.01
 
 
@@ -72,7 +91,7 @@ def test_case_pressure_is_eq_44(case_data):
 
 def test_case_summary(case_result):
     summary = case_result.summary()
-    assert set(summary) == SUMMARY_KEYS
+    assert SUMMARY_KEYS <= set(summary)
     json.dumps(summary)  # JSON-ready as it is
     asm = case_result.assembly
     assert summary["kind"] == "plate"
@@ -88,8 +107,12 @@ def test_case_summary(case_result):
     # symmetry: the centre neither slides nor turns much
     c = summary["probes"]["centre"]
     assert abs(c["ux"]) + abs(c["uy"]) <= 1e-6 * c["uz"]
-    assert summary["options"] == {"locking_reduction": True, "torsion": "auto", "lever": "midpoint",
-                                  "boundary_volume": True}
+    assert summary["options"] == {
+        "locking_reduction": True,
+        "torsion": "auto",
+        "lever": "midpoint",
+        "boundary_volume": True,
+    }
 
 
 def test_case_field_is_clamped_and_positive(case_result):
@@ -105,6 +128,7 @@ def test_case_field_is_clamped_and_positive(case_result):
 
 
 def write_case(tmp_path, clamped_case, old: str, new: str):
+    """The example case with its first ``old`` (a whole line's start) replaced."""
     text = clamped_case.read_text()
     assert old in text
     path = tmp_path / "scene.toml"
@@ -113,7 +137,7 @@ def write_case(tmp_path, clamped_case, old: str, new: str):
 
 
 def test_unknown_key_is_named_with_its_path(tmp_path, clamped_case):
-    path = write_case(tmp_path, clamped_case, "nu = 0.25", "Nu = 0.3")
+    path = write_case(tmp_path, clamped_case, "\nnu = 0.25", "\nNu = 0.3")
     with pytest.raises(SceneError) as info:
         load_scene(path)
     msg = str(info.value)
@@ -121,13 +145,8 @@ def test_unknown_key_is_named_with_its_path(tmp_path, clamped_case):
     assert "nu" in msg.split(":", 1)[1]
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="scene.check_keys matches with difflib.get_close_matches (case-sensitive, "
-    "cutoff 0.6): 'Nu' vs 'nu' scores 0.5, so no suggestion is made",
-)
 def test_unknown_key_differing_in_case_gets_a_suggestion(tmp_path, clamped_case):
-    path = write_case(tmp_path, clamped_case, "nu = 0.25", "Nu = 0.3")
+    path = write_case(tmp_path, clamped_case, "\nnu = 0.25", "\nNu = 0.3")
     with pytest.raises(SceneError, match=r"did you mean 'nu'\?"):
         load_scene(path)
 
@@ -135,12 +154,12 @@ def test_unknown_key_differing_in_case_gets_a_suggestion(tmp_path, clamped_case)
 @pytest.mark.parametrize(
     ("old", "new", "path", "suggestion"),
     [
-        ("spacing = 0.5", "spacng = 0.5", "geometry.seeds.spacng", "spacing"),
-        ('kind = "clamped"', 'knd = "clamped"', "supports[0].knd", "kind"),
-        ("[geometry]", "[geometri]", "geometri", "geometry"),
-        ('include = "all"', 'includes = "all"', "effects.includes", "include"),
-        ('method = "fit"', 'metod = "fit"', "probes[0].metod", "method"),
-        ("inner = 2", "iner = 2", "geometry.seeds.rings[0].iner", "inner"),
+        ("\nspacing = 0.5", "\nspacng = 0.5", "geometry.seeds.spacng", "spacing"),
+        ('\nkind = "clamped"', '\nknd = "clamped"', "supports[0].knd", "kind"),
+        ("\n[geometry]", "\n[geometri]", "geometri", "geometry"),
+        ('\ninclude = "all"', '\nincludes = "all"', "effects.includes", "include"),
+        ('\nmethod = "fit"', '\nmetod = "fit"', "probes[0].metod", "method"),
+        ("\ninner = 2", "\niner = 2", "geometry.seeds.rings[0].iner", "inner"),
     ],
 )
 def test_unknown_key_suggests_the_right_one(tmp_path, clamped_case, old, new, path, suggestion):
@@ -176,7 +195,9 @@ BAD_SCENES = {
         r"^supports\[0\]: .*selects no particle",
     ),
     "empty load region": (
-        lambda s: s["loads"][0].update(box={"lower": [50.0, 50.0, -1.0], "upper": [60.0, 60.0, 1.0]}),
+        lambda s: s["loads"][0].update(
+            box={"lower": [50.0, 50.0, -1.0], "upper": [60.0, 60.0, 1.0]}
+        ),
         r"^loads\[0\]: .*selects no particle",
     ),
     "loads on supports only": (
@@ -194,10 +215,22 @@ BAD_SCENES = {
     "no effects": (lambda s: s["effects"].update(include=[]), r"^effects\.include: "),
     "bad torsion": (lambda s: s["effects"].update(torsion="warping"), r"^effects\.torsion: "),
     "bad lever": (lambda s: s["effects"].update(lever="centre"), r"^effects\.lever: "),
-    "bad bool": (lambda s: s["effects"].update(locking_reduction="yes"), r"^effects\.locking_reduction: "),
-    "bad support kind": (lambda s: s["supports"][0].update(kind="clamp"), r"^supports\[0\]\.kind: "),
-    "bad dofs": (lambda s: s["supports"][0].update(kind="fixed", dofs=["uz", "wz"]), r"^supports\[0\]\.dofs: "),
-    "two regions": (lambda s: s["supports"][0].update(all=True), r"^supports\[0\]: give exactly one"),
+    "bad bool": (
+        lambda s: s["effects"].update(locking_reduction="yes"),
+        r"^effects\.locking_reduction: ",
+    ),
+    "bad support kind": (
+        lambda s: s["supports"][0].update(kind="clamp"),
+        r"^supports\[0\]\.kind: ",
+    ),
+    "bad dofs": (
+        lambda s: s["supports"][0].update(kind="fixed", dofs=["uz", "wz"]),
+        r"^supports\[0\]\.dofs: ",
+    ),
+    "two regions": (
+        lambda s: s["supports"][0].update(all=True),
+        r"^supports\[0\]: give exactly one",
+    ),
     "bad load type": (lambda s: s["loads"][0].update(type="presure"), r"^loads\[0\]\.type: "),
     "supports not a list": (lambda s: s.update(supports={"kind": "clamped"}), r"^supports: "),
     "probe without point": (lambda s: s["probes"][0].pop("point"), r"^probes\[0\]\.point: "),
@@ -219,12 +252,6 @@ def test_bad_scene_raises_a_one_line_scene_error(case):
     assert "\n" not in msg and msg.strip() == msg and len(msg) < 300
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="builders.build_geometry wraps the GeometryError of geometry.plate_from_tessellation "
-    "as 'geometry: thickness must be > 0', not with the key path 'geometry.thickness' that "
-    "its docstring promises (and that its own type and missing-key errors use)",
-)
 def test_bad_thickness_names_the_key_path():
     with pytest.raises(SceneError, match=r"^geometry\.thickness: "):
         run(load_scene(mutated(lambda s: s["geometry"].update(thickness=0.0))))

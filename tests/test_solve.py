@@ -13,15 +13,23 @@ import scipy.sparse.linalg
 from staticdem.assembly import stiffness
 from staticdem.builders import build_geometry
 from staticdem.effects import EFFECTS, Options
-from staticdem.errors import SceneError, SingularSystemError, SolverError
+from staticdem.errors import SceneError, SingularSystemError
 from staticdem.material import Material
 from staticdem.scene import load_scene, run
 from staticdem.solve import SolverSettings, check_supports, free_rigid_motions, solve
 from staticdem.supports import constraints, load_vector
 
-PLATE = {"kind": "plate", "size": [8.0, 8.0], "thickness": 0.1,
-         "seeds": {"method": "jittered", "spacing": 0.5, "jitter": 0.25, "seed": 3, "lloyd": 3}}
-BLOCK = {"kind": "block", "size": [3.0, 3.0, 3.0], "seeds": {"method": "jittered", "spacing": 0.75, "seed": 2}}
+PLATE = {
+    "kind": "plate",
+    "size": [8.0, 8.0],
+    "thickness": 0.1,
+    "seeds": {"method": "jittered", "spacing": 0.5, "jitter": 0.25, "seed": 3, "lloyd": 3},
+}
+BLOCK = {
+    "kind": "block",
+    "size": [3.0, 3.0, 3.0],
+    "seeds": {"method": "jittered", "spacing": 0.75, "seed": 2},
+}
 ROTATIONS = ("rotation about x", "rotation about y", "rotation about z")
 TRANSLATIONS = ("translation x", "translation y", "translation z")
 
@@ -68,8 +76,9 @@ def no_factorisation(monkeypatch):
 
 @pytest.mark.parametrize("method", ["direct", "amg"])
 def test_plate_on_one_simple_support_is_refused_before_factorisation(no_factorisation, method):
-    scene = plate_scene(supports=[{"kind": "simply_supported", "point": [0.0, 0.0, 0.0]}],
-                        solver={"method": method})
+    scene = plate_scene(
+        supports=[{"kind": "simply_supported", "point": [0.0, 0.0, 0.0]}], solver={"method": method}
+    )
     with pytest.raises(SingularSystemError) as info:
         run(load_scene(scene))
     msg = str(info.value)
@@ -80,13 +89,6 @@ def test_plate_on_one_simple_support_is_refused_before_factorisation(no_factoris
 SUPPORT_POINTS = ([0.0, 0.0, 0.0], [2.0, 1.0, 0.0], [-3.0, 0.5, 0.0], [0.1, -2.0, 0.0])
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="solve.free_rigid_motions names a free motion by the largest entry of a null "
-    "vector of column-scaled rigid modes taken about the group's mean position; a "
-    "rotation about a held particle off that centre is R + offset x T, whose scaled "
-    "entries tie, so it is often named as a translation the support forbids",
-)
 def test_plate_on_one_simple_support_names_the_rotations():
     asm = plate_assembly()
     for point in SUPPORT_POINTS:
@@ -101,20 +103,28 @@ def test_free_rigid_motions_counts():
         one = constraints(asm, [{"kind": "simply_supported", "point": point}])
         assert len(free_rigid_motions(asm, one)) == 3
     # three non-collinear simple supports hold the plate
-    three = constraints(asm, [{"kind": "simply_supported", "point": p}
-                              for p in ([-3.0, -3.0, 0.0], [3.0, -3.0, 0.0], [0.0, 3.0, 0.0])])
+    three = constraints(
+        asm,
+        [
+            {"kind": "simply_supported", "point": p}
+            for p in ([-3.0, -3.0, 0.0], [3.0, -3.0, 0.0], [0.0, 3.0, 0.0])
+        ],
+    )
     assert free_rigid_motions(asm, three) == []
     check_supports(asm, three)
     # two leave the rotation about the line through them
-    two = constraints(asm, [{"kind": "simply_supported", "point": p}
-                            for p in ([-3.0, 0.0, 0.0], [3.0, 0.0, 0.0])])
+    two = constraints(
+        asm, [{"kind": "simply_supported", "point": p} for p in ([-3.0, 0.0, 0.0], [3.0, 0.0, 0.0])]
+    )
     assert len(free_rigid_motions(asm, two)) == 1
     # a clamped particle alone holds everything
     clamp = constraints(asm, [{"kind": "clamped", "point": [0.0, 0.0, 0.0]}])
     assert free_rigid_motions(asm, clamp) == []
     # nothing held: all six, named exactly
     none = constraints(asm, [])
-    assert sorted(f.split(" of ")[0] for f in free_rigid_motions(asm, none)) == sorted(TRANSLATIONS + ROTATIONS)
+    assert sorted(f.split(" of ")[0] for f in free_rigid_motions(asm, none)) == sorted(
+        TRANSLATIONS + ROTATIONS
+    )
     # uz held everywhere (a plate on a bed): only the in-plane motions are free
     bed = constraints(asm, [{"kind": "fixed", "dofs": ["uz"], "all": True}])
     names = sorted(f.split(" of ")[0] for f in free_rigid_motions(asm, bed))
@@ -163,15 +173,18 @@ def test_plate_with_only_normal_springs_is_refused(no_factorisation):
 
 @cache
 def plate_results(tol: float = 1e-10):
-    direct = run(load_scene(plate_scene(solver={"method": "direct", "tol": tol})))
-    amg = run(load_scene(plate_scene(solver={"method": "amg", "tol": tol})))
+    # clamped near the plate's edge, so that the solved bending subsystem alone has more
+    # free DOFs than the AMG coarse size
+    wide = [{"kind": "clamped", "outside_circle": {"radius": 3.9}}]
+    direct = run(load_scene(plate_scene(solver={"method": "direct", "tol": tol}, supports=wide)))
+    amg = run(load_scene(plate_scene(solver={"method": "amg", "tol": tol}, supports=wide)))
     return direct, amg
 
 
 def test_direct_and_amg_agree():
     direct, amg = plate_results()
-    free = ~direct.constraints.mask
-    assert free.sum() > 500  # more than the AMG coarse size: a real multilevel solve
+    solved = sum(s["free_dofs"] for s in amg.subsystems)
+    assert solved > 500  # more than the AMG coarse size: a real multilevel solve
     u_d, u_a = direct.solution.u, amg.solution.u
     assert np.linalg.norm(u_d) > 0
     assert np.linalg.norm(u_a - u_d) <= 1e-6 * np.linalg.norm(u_d)
@@ -189,7 +202,7 @@ def test_reported_residual_is_below_tol_and_true(method, tol):
     mat = Material(1.0e7, 0.3)
     held = constraints(asm, plate_scene()["supports"])
     f = load_vector(asm, plate_scene()["loads"], 1.0)
-    k = stiffness(asm, mat, tuple(EFFECTS), Options(clamped=held.rotation_clamped))
+    k = stiffness(asm, mat, tuple(EFFECTS), Options(clamped=held.clamped))
     sol = solve(k, f, held, SolverSettings(method, tol), asm.positions)
     assert 0 < sol.residual <= tol
     free = ~held.mask
@@ -199,14 +212,17 @@ def test_reported_residual_is_below_tol_and_true(method, tol):
     assert sol.seconds >= 0
 
 
-def test_amg_that_cannot_reach_tol_raises_solver_error():
+def test_amg_that_cannot_reach_tol_falls_back_to_direct_with_a_warning():
     asm = plate_assembly()
     held = constraints(asm, plate_scene()["supports"])
     f = load_vector(asm, plate_scene()["loads"], 1.0)
-    k = stiffness(asm, Material(1.0e7, 0.3), tuple(EFFECTS), Options(clamped=held.rotation_clamped))
-    with pytest.raises(SolverError, match="residual") as info:
-        solve(k, f, held, SolverSettings("amg", 1e-12, 1), asm.positions)
-    assert not isinstance(info.value, SingularSystemError)
+    k = stiffness(asm, Material(1.0e7, 0.3), tuple(EFFECTS), Options(clamped=held.clamped))
+    with pytest.warns(UserWarning, match=r"solver\.amg: CG did not reach solver\.tol = 1e-12 in 1 iterations"):
+        sol = solve(k, f, held, SolverSettings("amg", 1e-12, 1), asm.positions)
+    assert sol.method == "direct (amg fallback)"
+    assert sol.residual <= max(1e-12, sol.residual_floor)
+    reference = solve(k, f, held, SolverSettings("direct", 1e-12), asm.positions)
+    assert np.linalg.norm(sol.u - reference.u) <= 1e-10 * np.linalg.norm(reference.u)
 
 
 @pytest.mark.parametrize(
@@ -237,8 +253,12 @@ def test_prescribed_displacement_and_rotation_are_in_the_solution():
     scene = plate_scene(
         supports=[
             {"kind": "clamped", "outside_circle": {"radius": 3.5}},
-            {"kind": "prescribed", "point": [0.0, 0.0, 0.0], "displacement": [1e-4, -2e-4, 3e-3],
-             "rotation": [1e-4, 0.0, -5e-5]},
+            {
+                "kind": "prescribed",
+                "point": [0.0, 0.0, 0.0],
+                "displacement": [1e-4, -2e-4, 3e-3],
+                "rotation": [1e-4, 0.0, -5e-5],
+            },
             {"kind": "prescribed", "point": [1.0, 1.0, 0.0], "displacement": [0.0, 0.0, -1e-3]},
         ],
         loads=[],
@@ -255,20 +275,37 @@ def test_prescribed_displacement_and_rotation_are_in_the_solution():
     # the rest moves, and is in equilibrium: no force on any free DOF
     free = ~result.constraints.mask
     assert np.abs(u.ravel()[free]).max() > 1e-5
-    k = stiffness(asm, result.scene.material, result.scene.effects,
-                  Options(clamped=result.constraints.rotation_clamped))
+    k = stiffness(
+        asm,
+        result.scene.material,
+        result.scene.effects,
+        Options(clamped=result.constraints.clamped),
+    )
     force = k @ u.ravel()
     assert np.abs(force[free]).max() <= 1e-8 * np.abs(force[~free]).max()
 
 
 def test_energy_balance_with_zero_prescribed_values():
     asm = plate_assembly()
-    held = constraints(asm, [{"kind": "clamped", "outside_circle": {"radius": 3.5}},
-                             {"kind": "fixed", "dofs": ["ux", "uy"], "all": True}])
+    held = constraints(
+        asm,
+        [
+            {"kind": "clamped", "outside_circle": {"radius": 3.5}},
+            {"kind": "fixed", "dofs": ["ux", "uy"], "all": True},
+        ],
+    )
     assert not np.any(held.values)
-    f = load_vector(asm, [{"type": "pressure", "value": -10.0},
-                          {"type": "point_moment", "point": [1.0, 0.0, 0.0], "moment": [0.0, 2.0, 0.0]}], 1.0)
-    k = stiffness(asm, Material(1.0e7, 0.45), tuple(EFFECTS), Options(clamped=held.rotation_clamped))
+    f = load_vector(
+        asm,
+        [
+            {"type": "pressure", "value": -10.0},
+            {"type": "point_moment", "point": [1.0, 0.0, 0.0], "moment": [0.0, 2.0, 0.0]},
+        ],
+        1.0,
+    )
+    k = stiffness(
+        asm, Material(1.0e7, 0.45), tuple(EFFECTS), Options(clamped=held.clamped)
+    )
     sol = solve(k, f, held, SolverSettings("direct", 1e-12), asm.positions)
     internal = 0.5 * sol.u @ (k @ sol.u)
     external = 0.5 * f @ sol.u
@@ -297,5 +334,7 @@ def test_block_solution_direct_matches_amg():
     direct = run(load_scene(scene))
     scene["solver"]["method"] = "amg"
     amg = run(load_scene(scene))
-    assert np.linalg.norm(amg.solution.u - direct.solution.u) <= 1e-6 * np.linalg.norm(direct.solution.u)
+    assert np.linalg.norm(amg.solution.u - direct.solution.u) <= 1e-6 * np.linalg.norm(
+        direct.solution.u
+    )
     assert direct.displacement[:, 2].min() < 0

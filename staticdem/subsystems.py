@@ -1,0 +1,187 @@
+"""Simulate only what can contribute: effect selection, decoupled DOF groups, row dropping.
+
+Three exact reductions, each decided from the assembled strain operators rather than
+from a table of special cases:
+
+- an effect whose weights are all zero (the volumetric terms at nu = 0) is not built;
+- the six DOF types split into groups that no strain row couples. A flat plate gives
+  bending (uz, rx, ry) and membrane (ux, uy, rz); a straight beam with a symmetric
+  section gives axial, torsion and two bending planes; a block gives one group. Only
+  the groups that carry a load or a prescribed value are solved, each on its own;
+  the rest stay exactly zero;
+- a strain row that touches only held DOFs adds nothing to the free system and is
+  dropped, which is what clamped regions cost.
+
+K restricted to one group's free DOFs is C_gf^T W C_gf; the held DOFs enter the right
+side as -C_gf^T W C_gc u_c, with no matrix for them ever formed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.csgraph import connected_components
+
+from .assembly import DOF_NAMES
+from .effects import EFFECTS, Strain
+from .errors import SingularSystemError
+from .material import Material
+
+GROUP_NAMES = {
+    (2, 3, 4): "bending",
+    (0, 1, 5): "membrane",
+    (0,): "axial",
+    (3,): "torsion",
+    (0, 1, 2, 3, 4, 5): "all",
+}
+#: Effects whose every weight is proportional to Kv, which vanishes at nu = 0.
+VOLUMETRIC = ("volumetric", "volumetric_bending")
+
+
+def auto_effects(material: Material) -> tuple[tuple[str, ...], dict[str, str]]:
+    """Every effect that can contribute, and the reason each dropped one cannot."""
+    dropped = {}
+    if material.Kv == 0.0:
+        dropped = {name: "nu = 0 gives Kv = 0 (eq. 17)" for name in VOLUMETRIC}
+    return tuple(e for e in EFFECTS if e not in dropped), dropped
+
+
+def group_name(types: tuple[int, ...]) -> str:
+    return GROUP_NAMES.get(types, "+".join(DOF_NAMES[t] for t in types))
+
+
+def dof_groups(operators: list[sp.csr_matrix]) -> list[tuple[int, ...]]:
+    """Partition the 6 DOF types into groups that no strain row couples.
+
+    Two types are joined when some row has nonzeros on both; the groups are the
+    connected components of that 6-node graph.
+    """
+    link = np.zeros((6, 6), bool)
+    for c in operators:
+        coo = c.tocoo()
+        types = coo.col % 6
+        # per row, every type present is linked to the row's first type
+        order = np.argsort(coo.row, kind="stable")
+        rows, types = coo.row[order], types[order]
+        first = np.r_[0, np.flatnonzero(np.diff(rows)) + 1]
+        lead = np.repeat(types[first], np.diff(np.r_[first, rows.size]))
+        link[lead, types] = True
+    n, label = connected_components(sp.csr_matrix(link | link.T), directed=False)
+    groups = [tuple(int(t) for t in np.flatnonzero(label == g)) for g in range(n)]
+    return sorted(groups)
+
+
+@dataclass(frozen=True)
+class Subsystem:
+    """One decoupled group's free system: K_ff x = rhs on the DOFs ``dofs``."""
+
+    name: str
+    types: tuple[int, ...]
+    dofs: np.ndarray  # global free DOF indices of the group
+    K: sp.csr_matrix
+    rhs: np.ndarray
+    rows_kept: int
+    rows_total: int
+
+
+def clean(strain: Strain) -> Strain:
+    """Drop stored zeros, so that a row's sparsity says which DOFs it really touches."""
+    c = strain.operator.tocsr(copy=True)
+    c.eliminate_zeros()
+    return Strain(strain.name, c, strain.weights)
+
+
+def check_stiffness(strains: list[Strain], held_mask: np.ndarray) -> None:
+    """Refuse a free DOF that no strain row reaches: it is a mechanism, loaded or not."""
+    reached = np.zeros(held_mask.size, bool)
+    for s in strains:
+        reached[s.operator.indices] = True
+    loose = np.flatnonzero(~reached & ~held_mask)
+    if loose.size:
+        dof = int(loose[0])
+        raise SingularSystemError(
+            f"effects: {loose.size} free DOF(s) have no stiffness, first DOF {DOF_NAMES[dof % 6]} of "
+            f"particle {dof // 6}; the effects ({', '.join(s.name for s in strains)}) leave them free"
+        )
+
+
+def build_subsystems(
+    strains: list[Strain],
+    f: np.ndarray,
+    held_mask: np.ndarray,
+    held_values: np.ndarray,
+    groups: list[tuple[int, ...]],
+) -> tuple[list[Subsystem], list[str]]:
+    """The loaded groups' free systems, and the names of the groups left at zero."""
+    n_dofs = f.size
+    dof_type = np.arange(n_dofs) % 6
+    check_stiffness(strains, held_mask)
+    loaded = (f != 0) | (held_mask & (held_values != 0))
+    systems, idle = [], []
+    for types in groups:
+        in_group = np.isin(dof_type, types)
+        if not np.any(loaded & in_group):
+            idle.append(group_name(types))
+            continue
+        free = np.flatnonzero(in_group & ~held_mask)
+        held = np.flatnonzero(in_group & held_mask)
+        K = sp.csr_matrix((free.size, free.size))
+        rhs = f[free].astype(float)
+        kept = total = 0
+        for s in strains:
+            c = s.operator
+            total += c.shape[0]
+            cf = c[:, free]
+            rows = np.flatnonzero(np.diff(cf.indptr))  # rows that reach a free DOF
+            kept += rows.size
+            if rows.size == 0:
+                continue
+            cf = cf[rows]
+            w = s.weights[rows]
+            K = K + (cf.T @ sp.diags(w) @ cf)
+            if held.size and np.any(held_values[held]):
+                rhs -= cf.T @ (w * (c[rows][:, held] @ held_values[held]))
+        systems.append(Subsystem(group_name(types), types, free, K.tocsr(), rhs, kept, total))
+    return systems, idle
+
+
+def operator_matrix_free(strains: list[Strain], free: np.ndarray):
+    """K_ff as a LinearOperator applying sum_e C_e^T (w_e (C_e x)), and its diagonal."""
+    from scipy.sparse.linalg import LinearOperator
+
+    parts = []
+    diag = np.zeros(free.size)
+    for s in strains:
+        cf = s.operator[:, free].tocsr()
+        rows = np.flatnonzero(np.diff(cf.indptr))
+        cf, w = cf[rows], s.weights[rows]
+        parts.append((cf, cf.T.tocsr(), w))
+        diag += np.asarray(cf.multiply(cf).T @ w).ravel()
+
+    def matvec(x):
+        y = np.zeros(free.size)
+        for cf, cft, w in parts:
+            y += cft @ (w * (cf @ x))
+        return y
+
+    return LinearOperator((free.size, free.size), matvec=matvec, dtype=float), diag
+
+
+def describe(
+    effects: tuple[str, ...], dropped: dict[str, str], systems: list[Subsystem], idle: list[str]
+) -> list[str]:
+    """Lines for the run report: what was simulated, and why the rest was not."""
+    lines = [f"effects simulated: {', '.join(effects)}"]
+    lines += [f"effect dropped: {name} ({why})" for name, why in dropped.items()]
+    for s in systems:
+        lines.append(
+            f"subsystem {s.name} ({'+'.join(DOF_NAMES[t] for t in s.types)}): {s.dofs.size} free DOFs, "
+            f"{s.rows_kept} of {s.rows_total} strain rows reach them"
+        )
+    lines += [
+        f"subsystem {name}: not solved (no load or prescribed value acts on it; it stays 0)"
+        for name in idle
+    ]
+    return lines
