@@ -59,6 +59,24 @@ def rigid_modes(positions: np.ndarray, center: np.ndarray | None = None) -> np.n
     return modes.reshape(6 * n, 6)
 
 
+def curvature_modes(positions: np.ndarray, center: np.ndarray | None = None) -> np.ndarray:
+    """(6N, 3) constant-curvature plate modes: w = x^2/2, x y, y^2/2 with Kirchhoff rotations.
+
+    With rx = dw/dy and ry = -dw/dx these are the smoothest deformations of a plate's
+    bending subsystem; AMG converges faster with them beside the rigid modes, because
+    plate bending is fourth order and its low-energy modes include them.
+    """
+    x = np.asarray(positions, float)
+    c = x.mean(axis=0) if center is None else np.asarray(center, float)
+    px, py = (x[:, 0] - c[0]), (x[:, 1] - c[1])
+    modes = np.zeros((len(x), 6, 3))
+    for k, (w, dwdx, dwdy) in enumerate(
+        ((px * px / 2, px, 0 * px), (px * py, py, px), (py * py / 2, 0 * px, py))
+    ):
+        modes[:, 2, k], modes[:, 3, k], modes[:, 4, k] = w, dwdy, -dwdx
+    return modes.reshape(6 * len(x), 3)
+
+
 def energy(
     asm: Assembly,
     material: Material,

@@ -16,6 +16,18 @@ from .geometry import Assembly, beam, block, plate_from_tessellation
 from .tessellation import voronoi_2d
 
 SEED_METHODS = ("lattice", "jittered", "poisson")
+#: The [geometry] keys each kind reads; any other is refused rather than ignored.
+KIND_KEYS = {
+    "plate": ("kind", "size", "center", "polygon", "thickness", "seeds"),
+    "beam": ("kind", "length", "section", "seeds"),
+    "block": ("kind", "size", "center", "seeds"),
+}
+#: The [geometry.seeds] keys each kind reads.
+SEED_KEYS = {
+    "plate": ("method", "spacing", "jitter", "seed", "lloyd", "rings", "rows"),
+    "beam": ("method", "spacing", "jitter", "seed"),
+    "block": ("method", "spacing", "jitter", "seed"),
+}
 
 
 def _positive(spec: dict, key: str, path: str, default: Any = ...) -> float:
@@ -127,7 +139,16 @@ def build_geometry(spec: dict, path: str = "geometry") -> Assembly:
     if not isinstance(spec, dict):
         raise SceneError(f"{path}: expected a table, got {type(spec).__name__}")
     kind = _get(spec, "kind", path, kind=str, default="plate")
+    if kind not in KIND_KEYS:
+        raise SceneError(f"{path}.kind: expected one of {tuple(KIND_KEYS)}, got {kind!r}")
     seeds_spec = spec.get("seeds", {})
+    for table, known, where in (
+        (spec, KIND_KEYS[kind], path),
+        (seeds_spec, SEED_KEYS[kind], f"{path}.seeds"),
+    ):
+        for key in table:
+            if key not in known:
+                raise SceneError(f"{where}.{key}: not used by a {kind}")
     try:
         if kind == "plate":
             thickness = _positive(spec, "thickness", path)

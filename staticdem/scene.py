@@ -20,13 +20,13 @@ from typing import Any
 import numpy as np
 
 from . import analytic
-from .assembly import DOF_NAMES, rigid_modes, strains
+from .assembly import DOF_NAMES, curvature_modes, rigid_modes, strains
 from .builders import build_geometry
 from .effects import EFFECTS, Options
 from .errors import SceneError
 from .geometry import Assembly
 from .material import Material
-from .post import probe
+from .post import PROBE_METHODS, probe
 from .solve import LinearSolver, Solution, SolverSettings, check_supports
 from .subsystems import Subsystem, auto_effects, build_subsystems, clean, describe, dof_groups
 from .supports import Constraints, constraints, load_vector
@@ -69,7 +69,16 @@ SCHEMA: dict[str, Any] = {
         "lever": None,
         "boundary_volume": None,
     },
-    "supports": [{"kind": None, "dofs": None, "displacement": None, "rotation": None, **_REGION}],
+    "supports": [
+        {
+            "kind": None,
+            "dofs": None,
+            "displacement": None,
+            "rotation": None,
+            "values": None,
+            **_REGION,
+        }
+    ],
     "loads": [
         {
             "type": None,
@@ -77,12 +86,29 @@ SCHEMA: dict[str, Any] = {
             "force": None,
             "moment": None,
             "acceleration": None,
+            "traction": None,
             **_REGION,
         }
     ],
     "solver": {"method": None, "tol": None, "maxiter": None, "reduce": None},
     "probes": [{"name": None, "point": None, "method": None, "radius": None}],
     "reference": {"type": None, "center": None, "radius": None, "pressure": None},
+    # read by staticdem.dynamics (docs/dynamics.md); the static run ignores it
+    "dynamics": {
+        "mode": None,
+        "duration": None,
+        "steps": None,
+        "dt": None,
+        "cfl": None,
+        "dt_bound": None,
+        "damping": None,
+        "stop_tol": None,
+        "initial_state": None,
+        "initial_velocity": [{"velocity": None, "angular_velocity": None, **_REGION}],
+        "load": {"shape": None, "time": None, "table": None, "follower": None},
+        "series_every": None,
+        "output_every": None,
+    },
 }
 ALL_EFFECTS = tuple(EFFECTS)
 REFERENCES = ("clamped_circular_plate",)
@@ -268,6 +294,7 @@ def run(
     held = stage("supports", constraints, asm, data.get("supports", []))
     f = load_vector(asm, data.get("loads", []), scene.material.density)
     _check_loads(f, held)
+    probes = _probe_specs(data.get("probes", []))
     check_supports(asm, held)
     opts = Options(
         locking_reduction=scene.options["locking_reduction"],
@@ -283,11 +310,8 @@ def run(
     u = sol.u.reshape(-1, 6)
     result = Result(scene, asm, u, held, sol, timings, simulated=simulated, subsystems=reports)
     t0 = time.perf_counter()
-    for k, spec in enumerate(data.get("probes", [])):
-        name = str(spec.get("name", f"probe{k}"))
-        if "point" not in spec:
-            raise SceneError(f"probes[{k}].point: missing required key")
-        value = probe(asm, u, spec["point"], spec.get("method", "fit"), spec.get("radius"))
+    for name, spec in probes.items():
+        value = probe(asm, u, spec["point"], spec["method"], spec["radius"])
         result.probes[name] = dict(zip(DOF_NAMES, map(float, value), strict=True))
     if "reference" in data:
         result.reference = reference_errors(result, data["reference"])
@@ -313,6 +337,8 @@ def _solve_subsystems(
     t0 = time.perf_counter()
     u = held.values.copy()
     modes = rigid_modes(asm.positions)
+    if asm.kind == "plate":
+        modes = np.hstack([modes, curvature_modes(asm.positions)])
     reports, num, den, floor_num = [], 0.0, 0.0, 0.0
     iters, factors = 0, []
     for system in systems:
@@ -351,6 +377,33 @@ def _solve_subsystems(
         floor,
     )
     return sol, reports
+
+
+def _probe_specs(specs: list) -> dict[str, dict]:
+    """Validate the probe tables before the solve, so that a typo costs no solve."""
+    out = {}
+    for k, spec in enumerate(specs):
+        p = f"probes[{k}]"
+        if "point" not in spec:
+            raise SceneError(f"{p}.point: missing required key")
+        point = np.asarray(spec["point"], dtype=float) if isinstance(spec["point"], list) else None
+        if point is None or point.shape != (3,) or not np.all(np.isfinite(point)):
+            raise SceneError(
+                f"{p}.point: expected a list of 3 finite numbers, got {spec['point']!r}"
+            )
+        method = spec.get("method", "fit")
+        if method not in PROBE_METHODS:
+            raise SceneError(f"{p}.method: expected one of {PROBE_METHODS}, got {method!r}")
+        radius = spec.get("radius")
+        if radius is not None and (
+            isinstance(radius, bool) or not isinstance(radius, int | float) or radius <= 0
+        ):
+            raise SceneError(f"{p}.radius: must be a number > 0, got {radius!r}")
+        name = str(spec.get("name", f"probe{k}"))
+        if name in out:
+            raise SceneError(f"{p}.name: {name!r} is used by another probe")
+        out[name] = {"point": point, "method": method, "radius": radius}
+    return out
 
 
 def _check_loads(f: np.ndarray, held: Constraints) -> None:

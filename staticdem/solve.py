@@ -45,9 +45,13 @@ class SolverSettings:
     def __post_init__(self) -> None:
         if self.method not in SOLVERS:
             raise SceneError(f"solver.method: expected one of {SOLVERS}, got {self.method!r}")
-        if not (isinstance(self.tol, float | int) and 0 < self.tol < 1):
+        if isinstance(self.tol, bool) or not (
+            isinstance(self.tol, float | int) and 0 < self.tol < 1
+        ):
             raise SceneError(f"solver.tol: must be in (0, 1), got {self.tol!r}")
-        if not (isinstance(self.maxiter, int) and self.maxiter > 0):
+        if isinstance(self.maxiter, bool) or not (
+            isinstance(self.maxiter, int) and self.maxiter > 0
+        ):
             raise SceneError(f"solver.maxiter: must be a positive integer, got {self.maxiter!r}")
         if not isinstance(self.reduce, bool):
             raise SceneError(f"solver.reduce: expected true or false, got {self.reduce!r}")
@@ -205,6 +209,7 @@ class LinearSolver:
         hint: str = "",
     ) -> None:
         self.K, self.settings, self.dofs, self.hint = K.tocsr(), settings, dofs, hint
+        # modes that vanish on these DOFs (a rotation about z on the bending DOFs) carry nothing
         self.near_null = near_null[:, np.linalg.norm(near_null, axis=0) > 0]
         self._check_diagonal()
         self._lu = self._ml = None
@@ -354,4 +359,8 @@ def _refine(kff, lu, b: np.ndarray, tol: float) -> np.ndarray:
 def _hierarchy(a: sp.csr_matrix, near_null: np.ndarray):
     import pyamg
 
-    return pyamg.smoothed_aggregation_solver(a, B=near_null, symmetry="symmetric", max_coarse=500)
+    # a sparse LU of the coarsest level: pyamg's default dense pseudo-inverse costs
+    # seconds once the near-null space has the plate's six modes
+    return pyamg.smoothed_aggregation_solver(
+        a, B=near_null, symmetry="symmetric", max_coarse=500, coarse_solver="splu"
+    )

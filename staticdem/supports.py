@@ -23,7 +23,6 @@ SUPPORT_KINDS = {
     "prescribed": None,  # values given in ``displacement`` / ``rotation``
 }
 REGION_KEYS = ("all", "outside_circle", "inside_circle", "box", "side", "particles", "point")
-LOAD_TYPES = ("pressure", "point_force", "point_moment", "gravity")
 SIDES = ("x-", "x+", "y-", "y+", "z-", "z+")
 
 
@@ -99,7 +98,7 @@ def select(asm: Assembly, region: dict, path: str) -> np.ndarray:
         hi = _vec(spec, "upper", f"{path}.box", 3)
         mask = np.all((x >= lo - tol) & (x <= hi + tol), axis=1)
     elif key == "side":
-        mask = _side(asm, region[key], path, tol)
+        mask = _side(asm, region[key], path)
     elif key == "particles":
         ids = np.asarray(region[key])
         if (
@@ -122,17 +121,22 @@ def select(asm: Assembly, region: dict, path: str) -> np.ndarray:
     return mask
 
 
-def _side(asm: Assembly, side, path: str, tol: float) -> np.ndarray:
+def side_faces(asm: Assembly, side, path: str) -> np.ndarray:
+    """Indices of the free faces on one side ("x-" ... "z+") of the bounding box."""
     if side not in SIDES:
         raise SceneError(f"{path}.side: expected one of {SIDES}, got {side!r}")
     axis, upper = "xyz".index(side[0]), side[1] == "+"
     coord = asm.free_centroids[:, axis]
     extreme = coord.max() if upper else coord.min()
-    on_side = np.abs(coord - extreme) <= tol + 1e-9 * abs(extreme)
-    sign = 1.0 if upper else -1.0
-    facing = asm.free_normals[:, axis] * sign > 0.5
+    scale = float(np.max(np.ptp(asm.positions, axis=0))) or 1.0
+    on_side = np.abs(coord - extreme) <= 1e-9 * scale + 1e-9 * abs(extreme)
+    facing = asm.free_normals[:, axis] * (1.0 if upper else -1.0) > 0.5
+    return np.flatnonzero(on_side & facing)
+
+
+def _side(asm: Assembly, side, path: str) -> np.ndarray:
     mask = np.zeros(asm.n_particles, bool)
-    mask[asm.free_cells[on_side & facing]] = True
+    mask[asm.free_cells[side_faces(asm, side, path)]] = True
     return mask
 
 
@@ -184,13 +188,26 @@ def constraints(asm: Assembly, supports: list, path: str = "supports") -> Constr
     return Constraints(mask.ravel(), values.ravel(), clamped)
 
 
+#: The keys each load type reads, beside ``type`` (and a region where it takes one).
+LOAD_KEYS = {
+    "pressure": ("value",),
+    "traction": ("traction",),
+    "gravity": ("acceleration",),
+    "point_force": ("point", "force"),
+    "point_moment": ("point", "moment"),
+}
+TAKES_REGION = ("pressure", "gravity")
+
+
 def load_vector(asm: Assembly, loads: list, density: float, path: str = "loads") -> np.ndarray:
     """The (6N,) force and moment vector of a list of load tables.
 
     Types: "pressure" (``value`` in Pa on a plate, along +z, so a negative value pushes
-    down; optionally restricted to a region), "point_force" (``force`` [3] at the
-    particle nearest ``point``), "point_moment" (``moment`` [3] likewise), "gravity"
-    (``acceleration`` [3] times each particle's mass).
+    down; optionally restricted to a region), "traction" (``traction`` [3] in Pa on the
+    free faces of a ``side``), "point_force" (``force`` [3] at the particle nearest
+    ``point``), "point_moment" (``moment`` [3] likewise), "gravity" (``acceleration``
+    [3] times each particle's mass, optionally in a region). A key the type does not
+    read is refused rather than ignored.
     """
     f = np.zeros((asm.n_particles, 6))
     if not isinstance(loads, list):
@@ -202,13 +219,14 @@ def load_vector(asm: Assembly, loads: list, density: float, path: str = "loads")
         if not isinstance(spec, dict):
             raise SceneError(f"{p}: expected a table, got {spec!r}")
         kind = spec.get("type")
-        if kind not in LOAD_TYPES:
-            raise SceneError(f"{p}.type: expected one of {LOAD_TYPES}, got {kind!r}")
-        region = {
-            r: spec[r]
-            for r in REGION_KEYS
-            if r in spec and not (kind.startswith("point") and r == "point")
-        }
+        if kind not in LOAD_KEYS:
+            raise SceneError(f"{p}.type: expected one of {tuple(LOAD_KEYS)}, got {kind!r}")
+        allowed = {"type", *LOAD_KEYS[kind]} | (set(REGION_KEYS) if kind in TAKES_REGION else set())
+        allowed |= {"side"} if kind == "traction" else set()
+        for key in spec:
+            if key not in allowed:
+                raise SceneError(f"{p}.{key}: not used by a {kind} load")
+        region = {r: spec[r] for r in REGION_KEYS if r in spec and kind in TAKES_REGION}
         if kind == "pressure":
             if asm.kind != "plate":
                 raise SceneError(f"{p}.type: pressure needs a plate, this is a {asm.kind}")
@@ -219,6 +237,11 @@ def load_vector(asm: Assembly, loads: list, density: float, path: str = "loads")
             f[sel, :3] += (
                 density * asm.volumes[sel, None] * _vec(spec, "acceleration", p, 3)[None, :]
             )
+        elif kind == "traction":
+            faces = side_faces(asm, spec.get("side"), p)
+            force = asm.free_areas[faces, None] * _vec(spec, "traction", p, 3)[None, :]
+            for col in range(3):
+                f[:, col] += np.bincount(asm.free_cells[faces], force[:, col], asm.n_particles)
         else:
             i = int(np.argmin(np.linalg.norm(asm.positions - _vec(spec, "point", p, 3), axis=1)))
             key, cols = ("force", slice(0, 3)) if kind == "point_force" else ("moment", slice(3, 6))

@@ -46,9 +46,11 @@ class Options:
         where the assembly has one (a plate) and the polar moment I^s + I^t elsewhere.
     lever : where the shear of eq. 19 is measured: "midpoint" of AB (where the line of
         centres crosses the face) or the face "centroid".
-    clamped : (N,) mask of particles whose rotations are all held; their volumetric
-        strains are normalised by the part of the cell on the free side (boundary
-        treatment, docs/theory.md). None disables the treatment.
+    clamped : (N,) mask of the particles of "clamped" supports (built into a rigid
+        wall); where they border free particles, their volumetric strains are
+        normalised by the part of the cell on the free side (docs/theory.md, section 6).
+        Prescribed or "fixed" DOFs do not trigger it: such particles belong to the
+        body. None disables the treatment.
     """
 
     locking_reduction: bool = True

@@ -20,9 +20,13 @@ Two elements a scikit-fem user would pick for a plate:
 
 The disk is ``MeshTri.init_circle(nrefs)`` scaled to R: 4 * 4**nrefs triangles whose
 boundary vertices lie on r = R (the domain is the inscribed polygon). The edge is
-clamped: every boundary unknown (deflection, slope or rotation) is zero. Assembly and
-solve use scikit-fem's defaults (``condense`` and ``solve``, i.e. scipy's ``spsolve``),
-as a user would call them.
+clamped: every boundary unknown (deflection, slope or rotation) is zero. Assembly uses
+scikit-fem's defaults. The solve is either what a user gets from ``solve(*condense(K,
+f, D=...))`` (``solver="spsolve"``: scipy's ``spsolve``, SuperLU with a column
+ordering for unsymmetric matrices) or the factorisation staticdem's direct solver
+uses (``solver="splu-sym"``: SuperLU in symmetric mode with a minimum-degree ordering
+of A^T + A and no pivoting, about 4x faster here since K is symmetric positive
+definite).
 
 scikit-fem is an optional dependency (``pip install "staticdem[fem]"``) imported here
 only when a peer runs.
@@ -36,6 +40,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 ELEMENTS = ("morley", "rm")
+SOLVERS = ("spsolve", "splu-sym")
 #: Shear factor implied by eq. 44 (phi = 4 (h/R)^2 / (1 - nu) <=> kappa = 2/3).
 KAPPA_EQ44 = 2.0 / 3.0
 
@@ -74,10 +79,13 @@ def solve_clamped_disk(
     h: float,
     pressure: float,
     kappa: float = KAPPA_EQ44,
+    solver: str = "spsolve",
 ) -> PlateSolution:
     """Solve the clamped disk under uniform ``pressure`` with ``element`` on ``nrefs``."""
     if element not in ELEMENTS:
         raise ValueError(f"element: expected one of {ELEMENTS}, got {element!r}")
+    if solver not in SOLVERS:
+        raise ValueError(f"solver: expected one of {SOLVERS}, got {solver!r}")
     if int(nrefs) < 1:
         raise ValueError(f"nrefs: expected an integer >= 1, got {nrefs!r}")
     timings: dict[str, float] = {}
@@ -86,10 +94,10 @@ def solve_clamped_disk(
     timings["mesh"] = time.perf_counter() - t0
     D = E * h**3 / (12.0 * (1.0 - nu**2))
     if element == "morley":
-        sol = _morley(mesh, D, nu, pressure, timings)
+        sol = _morley(mesh, D, nu, pressure, timings, solver)
     else:
         G = E / (2.0 * (1.0 + nu))
-        sol = _arnold_falk(mesh, D, nu, kappa * G * h, pressure, timings)
+        sol = _arnold_falk(mesh, D, nu, kappa * G * h, pressure, timings, solver)
         sol.kappa = kappa
     sol.nrefs = int(nrefs)
     return sol
@@ -102,16 +110,29 @@ def _centre_node(mesh) -> int:
     return k
 
 
-def _solve(K, f, fixed, timings):
+def _solve(K, f, fixed, timings, solver="spsolve"):
     from skfem import condense, solve
 
     t0 = time.perf_counter()
-    x = solve(*condense(K, f, D=fixed))
+    if solver == "spsolve":
+        x = solve(*condense(K, f, D=fixed))
+    else:
+        import scipy.sparse.linalg as spl
+
+        x = np.zeros(K.shape[0])
+        free = np.setdiff1d(np.arange(K.shape[0]), fixed)
+        lu = spl.splu(
+            K[free][:, free].tocsc(),
+            permc_spec="MMD_AT_PLUS_A",
+            diag_pivot_thresh=0.0,
+            options={"SymmetricMode": True},
+        )
+        x[free] = lu.solve(f[free])
     timings["solve"] = time.perf_counter() - t0
     return x
 
 
-def _morley(mesh, D, nu, P, timings) -> PlateSolution:
+def _morley(mesh, D, nu, P, timings, solver) -> PlateSolution:
     from skfem import Basis, BilinearForm, ElementTriMorley, LinearForm, asm
     from skfem.helpers import dd, ddot, eye, trace
 
@@ -133,7 +154,7 @@ def _morley(mesh, D, nu, P, timings) -> PlateSolution:
     f = asm(load, basis)
     fixed = basis.get_dofs().all()
     timings["assembly"] = time.perf_counter() - t0
-    x = _solve(K, f, fixed, timings)
+    x = _solve(K, f, fixed, timings, solver)
     t0 = time.perf_counter()
     vertex = basis.nodal_dofs[0]
     interior = np.setdiff1d(np.arange(mesh.p.shape[1]), mesh.boundary_nodes())
@@ -152,7 +173,7 @@ def _morley(mesh, D, nu, P, timings) -> PlateSolution:
     return out
 
 
-def _arnold_falk(mesh, D, nu, shear_stiffness, P, timings) -> PlateSolution:
+def _arnold_falk(mesh, D, nu, shear_stiffness, P, timings, solver) -> PlateSolution:
     import scipy.sparse as sp
     from skfem import (
         Basis,
@@ -199,7 +220,7 @@ def _arnold_falk(mesh, D, nu, shear_stiffness, P, timings) -> PlateSolution:
     f = np.concatenate([np.zeros(rot.N), asm(load, defl)])
     fixed = np.concatenate([rot.get_dofs().all(), rot.N + defl.get_dofs().all()])
     timings["assembly"] = time.perf_counter() - t0
-    x = _solve(K, f, fixed, timings)
+    x = _solve(K, f, fixed, timings, solver)
     t0 = time.perf_counter()
     w = x[rot.N :]
     # the linear deflection of each triangle around the centre, at the centre vertex:

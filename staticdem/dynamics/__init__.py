@@ -1,0 +1,41 @@
+"""Explicit dynamics: finite-rotation forces and torques, symplectic leapfrog, relaxation.
+
+- :mod:`.forces`: the nonlinear potentials' forces and torques (:class:`ForceModel`);
+- :mod:`.inertia`: the cells' masses, centres of mass, inertia and mass matrices;
+- :mod:`.timestep`: the stable time step from omega_max;
+- :mod:`.integrate`: the nonlinear (rigid-rotor splitting) and linear integrators;
+- :mod:`.run`: scenes with a ``[dynamics]`` table, outputs, and the command line.
+
+The formulation and its validation are in ``docs/dynamics.md``.
+"""
+
+from .forces import ForceModel, ForceResult, forces
+from .inertia import Inertia, cell_inertia
+from .integrate import LinearIntegrator, NonlinearIntegrator
+from .run import (
+    DynamicsResult,
+    DynamicsSettings,
+    LoadHistory,
+    add_arguments,
+    cli,
+    run_dynamics,
+)
+from .timestep import omega_max, stable_dt
+
+__all__ = [
+    "DynamicsResult",
+    "DynamicsSettings",
+    "ForceModel",
+    "ForceResult",
+    "Inertia",
+    "LinearIntegrator",
+    "LoadHistory",
+    "NonlinearIntegrator",
+    "add_arguments",
+    "cell_inertia",
+    "cli",
+    "forces",
+    "omega_max",
+    "run_dynamics",
+    "stable_dt",
+]

@@ -1,0 +1,209 @@
+"""The [dynamics] table, the run driver, its outputs and the command line."""
+
+from __future__ import annotations
+
+import csv
+import json
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from staticdem.dynamics import DynamicsSettings, LoadHistory, cli, run_dynamics
+from staticdem.dynamics.run import Progress, initial_velocity
+from staticdem.errors import SceneError
+from staticdem.io import read_vtu
+from staticdem.scene import load_scene
+
+REPO = Path(__file__).resolve().parents[1]
+CASES = sorted((REPO / "cases").glob("*dynamics*.toml"))
+
+
+def beam_scene(**dynamics) -> dict:
+    return {
+        "title": "beam",
+        "geometry": {
+            "kind": "beam",
+            "length": 4.0,
+            "section": {"shape": "rectangle", "width": 0.4, "height": 0.4},
+            "seeds": {"spacing": 0.5},
+        },
+        "material": {"E": 1.0e6, "nu": 0.2, "density": 100.0},
+        "supports": [{"kind": "clamped", "point": [0.0, 0.0, 0.0]}],
+        "loads": [{"type": "point_force", "point": [4.0, 0.0, 0.0], "force": [0.0, 0.0, -10.0]}],
+        "probes": [{"name": "tip", "point": [4.0, 0.0, 0.0], "method": "nearest"}],
+        "dynamics": {"steps": 40, **dynamics},
+    }
+
+
+# ---------------------------------------------------------------- settings
+
+
+@pytest.mark.parametrize(
+    ("table", "message"),
+    [
+        ({}, "give duration"),
+        ({"steps": 10, "duration": 1.0}, "not both"),
+        ({"steps": 1.5}, "dynamics.steps"),
+        ({"steps": 10, "cfl": 1.5}, "dynamics.cfl"),
+        ({"steps": 10, "damping": -1.0}, "dynamics.damping"),
+        ({"steps": 10, "damping": "lots"}, "dynamics.damping"),
+        ({"steps": 10, "mode": "explicit"}, "dynamics.mode"),
+        ({"steps": 10, "dt_bound": "cfl"}, "dynamics.dt_bound"),
+        ({"steps": 10, "stop_tol": 2.0}, "dynamics.stop_tol"),
+        ({"steps": 10, "initial_state": "moving"}, "dynamics.initial_state"),
+        ({"steps": 10, "load": {"shape": "ramp"}}, "needs a time"),
+        ({"steps": 10, "load": {"shape": "wobble"}}, "dynamics.load.shape"),
+        ({"steps": 10, "load": {"shape": "table", "table": [[1.0, 0.0], [0.5, 1.0]]}}, "increase"),
+        ({"steps": 10, "load": {"follower": "yes"}}, "follower"),
+        ({"steps": 10, "output_every": -1}, "output_every"),
+    ],
+)
+def test_bad_settings_name_the_key(table, message):
+    with pytest.raises(SceneError, match=message):
+        DynamicsSettings.from_table(table)
+
+
+def test_unknown_dynamics_key_is_refused_by_the_scene():
+    d = beam_scene(dampng=1.0)
+    with pytest.raises(SceneError, match="did you mean 'damping'"):
+        load_scene(d)
+
+
+def test_load_histories():
+    assert LoadHistory()(5.0) == 1.0
+    ramp = LoadHistory.from_table({"shape": "ramp", "time": 2.0})
+    assert (ramp(0.0), ramp(1.0), ramp(3.0)) == (0.0, 0.5, 1.0)
+    smooth = LoadHistory.from_table({"shape": "smooth_ramp", "time": 2.0})
+    assert smooth(1.0) == pytest.approx(0.5) and smooth(2.5) == 1.0
+    pulse = LoadHistory.from_table({"shape": "pulse", "time": 0.0})
+    assert (pulse(0.0), pulse(1e-9)) == (1.0, 0.0)
+    sine = LoadHistory.from_table({"shape": "sine", "time": 4.0})
+    assert sine(1.0) == pytest.approx(1.0)
+    table = LoadHistory.from_table({"shape": "table", "table": [[0.0, 0.0], [1.0, 2.0]]})
+    assert (table(0.5), table(7.0)) == (1.0, 2.0)
+
+
+def test_initial_velocity_by_region():
+    scene = load_scene(beam_scene())
+    from staticdem.builders import build_geometry
+
+    asm = build_geometry(scene.data["geometry"])
+    v = initial_velocity(
+        asm,
+        [
+            {"velocity": [1.0, 0.0, 0.0]},
+            {"box": {"lower": [2.0, -1, -1], "upper": [5.0, 1, 1]}, "angular_velocity": [0, 0, 2]},
+        ],
+    )
+    assert np.all(v[:, 0] == 1.0)
+    assert np.all((v[:, 5] == 2.0) == (asm.positions[:, 0] >= 2.0))
+    with pytest.raises(SceneError, match="initial_velocity\\[0\\].velocity"):
+        initial_velocity(asm, [{"velocity": [1.0, 2.0]}])
+
+
+def test_progress_line_has_the_time_left():
+    lines = []
+    bar = Progress(100, log=lines.append)
+    bar.update(50, 0.5)
+    assert "50.0%" in lines[-1] and "left" in lines[-1]
+
+
+# ---------------------------------------------------------------- runs and outputs
+
+
+def test_run_writes_series_vtu_series_and_summary(tmp_path):
+    scene = load_scene(beam_scene(output_every=10, series_every=5, load={"shape": "ramp", "time": 0.01}))
+    result = run_dynamics(scene, tmp_path)
+    assert result.steps == 40
+    summary = json.loads((tmp_path / "dynamics.json").read_text())
+    assert summary["steps"] == 40 and summary["dt"] == pytest.approx(result.dt)
+    assert summary["dt"] <= summary["stable_dt"]
+    with open(tmp_path / "series.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    assert [int(r["step"]) for r in rows] == list(range(0, 41, 5))
+    assert {"kinetic", "potential", "external_work", "total", "residual", "tip.uz"} <= set(rows[0])
+    assert float(rows[-1]["tip.uz"]) == pytest.approx(result.probes["tip"]["uz"])
+    pvd = ET.parse(tmp_path / "dynamics.pvd").getroot()
+    sets = pvd.findall("./Collection/DataSet")
+    assert len(sets) == 5
+    assert float(sets[-1].get("timestep")) == pytest.approx(result.time)
+    mesh = read_vtu(tmp_path / sets[-1].get("file"))
+    ids = mesh.cell_data["particle_id"][0]
+    disp = mesh.cell_data["displacement"][0]
+    assert np.allclose(disp[np.argsort(ids)], result.displacement[:, :3])
+    fields = np.load(tmp_path / "fields.npz")
+    assert np.allclose(fields["displacement"], result.displacement)
+
+
+def test_dt_above_the_stable_step_is_refused():
+    with pytest.raises(SceneError, match="above the stable step"):
+        run_dynamics(load_scene(beam_scene(dt=1.0)))
+
+
+def test_follower_load_needs_the_nonlinear_mode():
+    with pytest.raises(SceneError, match="follower"):
+        run_dynamics(load_scene(beam_scene(mode="linear", load={"follower": True})))
+
+
+def test_linear_and_nonlinear_agree_for_small_motion():
+    """At a tip rotation of 4e-4 rad the nonlinear terms (foreshortening, ~theta^2)
+    are below 1e-3 of the motion; at 100 times the load they are not (~theta)."""
+    small = {"loads": [{"type": "point_force", "point": [4.0, 0, 0], "force": [0, 0, -0.1]}]}
+    a = run_dynamics(load_scene(beam_scene(mode="linear", steps=200) | small))
+    b = run_dynamics(load_scene(beam_scene(mode="nonlinear", steps=200) | small))
+    assert np.abs(a.displacement - b.displacement).max() <= 1e-3 * np.abs(a.displacement).max()
+    a = run_dynamics(load_scene(beam_scene(mode="linear", steps=200)))
+    b = run_dynamics(load_scene(beam_scene(mode="nonlinear", steps=200)))
+    assert np.abs(a.displacement - b.displacement).max() >= 1e-2 * np.abs(a.displacement).max()
+
+
+def test_follower_force_turns_with_the_tip():
+    """A large tip force: the follower load ends normal to the rotated tip, the dead
+    load vertical, and they deflect the beam differently."""
+    dead = run_dynamics(
+        load_scene(
+            beam_scene(steps=60_000, damping="auto", stop_tol=1e-6, load={"follower": False})
+            | {"loads": [{"type": "point_force", "point": [4.0, 0, 0], "force": [0, 0, -400.0]}]}
+        )
+    )
+    follow = run_dynamics(
+        load_scene(
+            beam_scene(steps=60_000, damping="auto", stop_tol=1e-6, load={"follower": True})
+            | {"loads": [{"type": "point_force", "point": [4.0, 0, 0], "force": [0, 0, -400.0]}]}
+        )
+    )
+    assert dead.converged and follow.converged
+    assert abs(dead.displacement[-1, 4]) > 0.2  # a large rotation of the tip
+    # the follower force keeps pulling across the tip: it shortens the beam's reach less
+    assert follow.displacement[-1, 2] < dead.displacement[-1, 2]
+
+
+@pytest.mark.parametrize("case", CASES, ids=lambda p: p.stem)
+def test_example_cases_load_and_start(case, tmp_path):
+    scene = load_scene(case)
+    settings = DynamicsSettings.from_table(scene.data["dynamics"])
+    assert settings.duration or settings.steps
+    import dataclasses
+
+    short = dataclasses.replace(
+        scene, data={**scene.data, "dynamics": {**scene.data["dynamics"], "steps": 3}}
+    )
+    short.data["dynamics"].pop("duration", None)
+    result = run_dynamics(short)
+    assert result.steps == 3
+
+
+def test_cli(tmp_path, capsys):
+    case = REPO / "cases" / "plate_vibration_dynamics.toml"
+    out = tmp_path / "out"
+    code = cli([str(case), "--out", str(out), "--steps", "20", "--mode", "linear", "--quiet"])
+    assert code == 0
+    printed = capsys.readouterr().out
+    assert "20 steps" in printed and "linear" in printed
+    assert (out / "series.csv").is_file() and (out / "dynamics.pvd").is_file()
+    summary = json.loads((out / "dynamics.json").read_text())
+    assert summary["settings"]["mode"] == "linear" and summary["steps"] == 20
+    with pytest.raises(SceneError, match="--damping"):
+        cli([str(case), "--out", str(out), "--steps", "2", "--damping", "much", "--quiet"])

@@ -1,0 +1,217 @@
+"""Validation of the dynamics against closed forms: vibration, waves, large rotation.
+
+The long versions are marked slow; ``benchmarks/bench_dynamics.py`` runs them with
+the measured numbers written to ``benchmarks/results/dynamics.json``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from staticdem.assembly import stiffness
+from staticdem.builders import build_geometry
+from staticdem.dynamics import run_dynamics
+from staticdem.dynamics.inertia import cell_inertia
+from staticdem.dynamics.integrate import NonlinearIntegrator
+from staticdem.dynamics.run import DynamicsSettings, build_problem
+from staticdem.dynamics.timestep import omega_max, stable_dt
+from staticdem.dynamics.validation import (
+    arc_tip,
+    cantilever_scene,
+    lowest_frequencies,
+    plate_frequency,
+    polygon_tip,
+    spherical_wave,
+    wave_speed,
+)
+from staticdem.effects import EFFECTS, Options
+from staticdem.material import Material
+from staticdem.scene import load_scene
+from staticdem.table1 import RADIUS, scene_dict
+
+# ---------------------------------------------------------------- vibration
+
+
+def table1_frequency_error(nu: float, h: float) -> float:
+    d = scene_dict(nu, h)
+    d["material"]["density"] = 2500.0
+    scene = load_scene(d)
+    p = build_problem(scene, DynamicsSettings(steps=1))
+    w1 = lowest_frequencies(p.K, p.inertia, p.held.mask)[0]
+    return w1 / plate_frequency(RADIUS, scene.material.E, nu, h, 2500.0) - 1
+
+
+def test_first_frequency_of_the_table1_plate():
+    """K x = omega^2 M x on the free DOFs of the Table 1 plate (nu = 0.25, h = 0.1):
+    omega_1 = 10.2158 / R^2 sqrt(D / (rho h)) within 1 % (measured: -0.07 %)."""
+    assert abs(table1_frequency_error(0.25, 0.1)) < 0.01
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("h", (0.25, 0.1, 0.025))
+@pytest.mark.parametrize("nu", (0.0, 0.25, 0.49))
+def test_first_frequency_of_all_table1_plates(nu, h):
+    assert abs(table1_frequency_error(nu, h)) < 0.01
+
+
+def test_first_frequency_from_a_time_series():
+    """Released from its static deflection, the small clamped plate's centre swings at
+    the first eigenfrequency (period from the zero crossings over three periods)."""
+    R, h, rho = 2.0, 0.1, 1000.0
+    d = {
+        "geometry": {
+            "kind": "plate",
+            "size": [2 * R + 0.6, 2 * R + 0.6],
+            "thickness": h,
+            "seeds": {
+                "method": "jittered",
+                "spacing": 0.25,
+                "lloyd": 10,
+                "rings": [{"radius": R, "inner": 2, "outer": 1}],
+            },
+        },
+        "material": {"E": 1.0e7, "nu": 0.25, "density": rho},
+        "supports": [{"kind": "clamped", "outside_circle": {"radius": R}}],
+        "loads": [{"type": "pressure", "value": -1.0}],
+        "probes": [{"name": "centre", "point": [0.0, 0.0, 0.0]}],
+        "dynamics": {
+            "mode": "linear",
+            "duration": 2.6,
+            "initial_state": "static",
+            "load": {"shape": "pulse", "time": 0.0},
+            "series_every": 1,
+        },
+    }
+    scene = load_scene(d)
+    result = run_dynamics(scene)
+    t, w = result.series["time"], result.series["centre.uz"]
+    up = np.flatnonzero((w[:-1] < 0) != (w[1:] < 0))
+    crossings = t[up] - w[up] * (t[up + 1] - t[up]) / (w[up + 1] - w[up])
+    assert len(crossings) >= 6
+    period = 2 * (crossings[-1] - crossings[0]) / (len(crossings) - 1)
+    measured = 2 * np.pi / period
+    p = build_problem(scene, DynamicsSettings(steps=1))
+    w1 = lowest_frequencies(p.K, p.inertia, p.held.mask)[0]
+    assert measured == pytest.approx(w1, rel=2e-3)
+    assert w1 == pytest.approx(plate_frequency(R, 1.0e7, 0.25, h, rho), rel=0.01)
+
+
+# ---------------------------------------------------------------- waves
+
+
+def wave_errors(size: int, sigmas, mode="nonlinear", jitter=0.0) -> dict:
+    """Speed errors c_fit/c - 1 of spherical P and S pulses in a lattice block.
+
+    Each pulse is the exact continuum wave of a Gaussian potential of width sigma
+    (a multiple of the spacing), started at rest at the block's centre; the fit runs
+    until the front (3 sigma beyond the travel) is half a spacing from the faces,
+    before any reflection.
+    """
+    seeds = {"method": "lattice", "spacing": 1.0}
+    if jitter:
+        seeds = {"method": "jittered", "spacing": 1.0, "jitter": jitter, "seed": 1}
+    asm = build_geometry({"kind": "block", "size": [size] * 3, "seeds": seeds})
+    mat = Material(1.0, 0.25, 1.0)
+    speeds = {"P": np.sqrt(mat.Kv + mat.Ks), "S": np.sqrt(mat.Ks / 2)}
+    opts = Options()
+    K = stiffness(asm, mat, EFFECTS, opts)
+    inertia = cell_inertia(asm, mat.density)
+    n = asm.n_particles
+    held = np.zeros((n, 6), bool)
+    dt0 = stable_dt(omega_max(K, inertia.blocks(), held, "gershgorin"), 0.8)
+    x = asm.positions - asm.positions.mean(axis=0)
+    half = size / 2
+    inside = np.linalg.norm(x, axis=1) < half - 0.5
+    amplitude = 1e-4  # small: the nonlinear forces stay in their linear range
+    out = {}
+    for sigma in sigmas:
+        travel = half - 1.0 - 3.0 * sigma
+        for kind, c in speeds.items():
+            steps = int(np.ceil(travel / c / dt0))
+            dt = travel / c / steps
+            u0 = amplitude * spherical_wave(x, 0.0, c, sigma, kind)
+            common = dict(
+                held_mask=held,
+                held_values=np.zeros(6 * n),
+                load=np.zeros(6 * n),
+                dt=dt,
+                initial_displacement=u0,
+            )
+            if mode == "linear":
+                from staticdem.dynamics.integrate import LinearIntegrator
+
+                it = LinearIntegrator(asm, K, inertia, **common)
+            else:
+                it = NonlinearIntegrator(asm, mat, EFFECTS, opts, inertia, **common)
+            snaps = []
+            for k in range(steps):
+                it.step()
+                if (k + 1) % max(1, steps // 3) == 0:
+                    snaps.append((it.t, it.displacement()))
+            fit, _ = wave_speed(x, snaps, c, sigma, kind, inside, amplitude)
+            out[(sigma, kind)] = fit / c - 1
+    return out
+
+
+def richardson(errors: dict, s1: float, s2: float, kind: str) -> float:
+    """Long-wave limit of an error of second order in spacing/sigma (lattice dispersion)."""
+    e1, e2 = errors[(s1, kind)], errors[(s2, kind)]
+    return (e2 * s2**2 - e1 * s1**2) / (s2**2 - s1**2)
+
+
+def test_wave_speeds_in_a_block():
+    """P and S waves travel at sqrt((lambda + 2 mu)/rho) and sqrt(mu/rho) within 2 %.
+
+    A 16^3 lattice holds only narrow pulses (sigma = 1.2 and 1.6 spacings), slowed or
+    sped up by lattice dispersion at second order in spacing/sigma; the long-wave
+    speeds are extrapolated from the two (measured: P +1.1 %, S +0.8 %). The slow
+    test and the benchmark measure sigma = 4 directly on 36^3.
+    """
+    err = wave_errors(16, (1.2, 1.6))
+    assert abs(err[(1.2, "P")]) > abs(err[(1.6, "P")])  # dispersion shrinks with sigma
+    for kind in "PS":
+        assert abs(richardson(err, 1.2, 1.6, kind)) < 0.02, (kind, err)
+
+
+@pytest.mark.slow
+def test_wave_speeds_in_a_large_block():
+    err = wave_errors(36, (3.0, 4.0), mode="linear")
+    for kind in "PS":
+        assert abs(err[(4.0, kind)]) < 0.02, err
+        assert abs(richardson(err, 3.0, 4.0, kind)) < 0.01, err
+
+
+# ---------------------------------------------------------------- large rotation
+
+
+def cantilever_tip(n: int, angle: float, follower: bool = False):
+    d, moment, EI = cantilever_scene(n, angle, follower=follower)
+    scene = load_scene(d)
+    result = run_dynamics(scene)
+    assert result.converged
+    x = result.assembly.positions
+    tip = (x[-1] + result.displacement[-1, :3] - x[0])[[0, 2]]
+    spacing = 10.0 / n
+    return result, tip, arc_tip(moment, EI, 10.0 - spacing), polygon_tip(moment, EI, spacing, n - 1)
+
+
+def test_cantilever_under_a_tip_moment_rolls_into_an_arc():
+    """A tip moment that turns the tip by 90 degrees: dynamic relaxation at finite
+    rotations lands on the DEM chain's exact polygon, and on the continuous circular
+    arc within its O((kappa D)^2) discretisation error (measured: 1.0 % of L for 12
+    particles; 0.1 % for 40 in the slow test)."""
+    result, tip, arc, polygon = cantilever_tip(12, np.pi / 2)
+    length = 10.0 - 10.0 / 12
+    assert np.linalg.norm(tip - polygon) < 1e-5 * length
+    assert np.linalg.norm(tip - arc) < 0.015 * length
+    assert result.displacement[-1, 4] == pytest.approx(np.pi / 2, rel=0.02)
+
+
+@pytest.mark.slow
+def test_cantilever_arc_with_40_particles_dead_and_follower():
+    for follower in (False, True):
+        _, tip, arc, polygon = cantilever_tip(40, np.pi / 2, follower=follower)
+        length = 10.0 - 0.25
+        assert np.linalg.norm(tip - polygon) < 1e-5 * length
+        assert np.linalg.norm(tip - arc) < 0.002 * length
