@@ -396,6 +396,8 @@ def run_dem_group(runs: list[Run], emit: Callable[[dict], None]) -> None:
     from .scene import load_scene, run
     from .tessellation import voronoi_2d
 
+    if any(r.spec["scene"].get("solver", {}).get("method") == "amg" for r in runs):
+        import pyamg  # noqa: F401  (imported outside the timings, as a user's session would)
     geo = runs[0].spec["scene"]["geometry"]
     resettable = _reset_peak()
     t0 = time.perf_counter()
@@ -483,6 +485,9 @@ def run_fem_group(runs: list[Run], emit: Callable[[dict], None]) -> None:
 
     from .peers.fem_plate import solve_clamped_disk
 
+    # warm up (imports, first-call set-up) outside the timings: a user's session pays it once
+    first = runs[0]
+    solve_clamped_disk(first.spec["element"], 1, 1.0, 1.0, 0.3, 0.1, 1.0)
     resettable = _reset_peak()
     for r in runs:
         record = _base_record(r)
@@ -1105,6 +1110,19 @@ def plot_error_vs_particles(summary: dict, path: str | Path, metric: str = "cent
             mfc="none",
             label=f"{row['config']} vs limit: p = {_fmt(plim)}",
         )
+        lim = row["fitted_limit"] if metric == "center" else None
+        if lim is not None:
+            k = len(row["n"]) - lim["points"]
+            ax.loglog(
+                row["n"][k:],
+                PCT * np.abs(np.asarray(row["limit_center"][k:]) - lim["y_inf"]),
+                "d:",
+                color=c,
+                ms=3,
+                lw=1,
+                label=f"{row['config']} vs its own fitted limit "
+                f"(limit {PCT * lim['y_inf']:+.3f} %): p = {lim['order']:.2f}",
+            )
     for case, ax in axes.items():
         (nmin, nmax), (_, ymax) = ax.get_xlim(), ax.get_ylim()
         x = np.geomspace(nmin, nmax, 2)

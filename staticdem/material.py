@@ -31,7 +31,7 @@ class Material:
                 raise SceneError(f"material.{key}: expected a finite number, got {value!r}")
         if self.E <= 0:
             raise SceneError(f"material.E: must be > 0, got {self.E!r}")
-        if not 0.0 <= self.nu < 0.5:
+        if not -1.0 < self.nu < 0.5:
             raise SceneError(
                 f"material.nu: must be in [0, 0.5), got {self.nu!r} "
                 "(Kv = E nu / ((1 + nu)(1 - 2 nu)) must be finite and >= 0)"

@@ -296,12 +296,7 @@ def run(
     _check_loads(f, held)
     probes = _probe_specs(data.get("probes", []))
     check_supports(asm, held)
-    opts = Options(
-        locking_reduction=scene.options["locking_reduction"],
-        torsion=scene.options["torsion"],
-        lever=scene.options["lever"],
-        clamped=held.clamped if scene.options["boundary_volume"] else None,
-    )
+    opts = effect_options(scene, held)
     systems, idle = stage("assembly", _subsystems, asm, scene, opts, f, held)
     sol, reports = stage("solve", _solve_subsystems, systems, scene.solver, asm, f.size, held)
     simulated = describe(scene.effects, scene.dropped, systems, idle)
@@ -317,6 +312,16 @@ def run(
         result.reference = reference_errors(result, data["reference"])
     timings["post"] = time.perf_counter() - t0
     return result
+
+
+def effect_options(scene: Scene, held: Constraints) -> Options:
+    """The effects' options of a scene, with its clamped particles for the boundary treatment."""
+    return Options(
+        locking_reduction=scene.options["locking_reduction"],
+        torsion=scene.options["torsion"],
+        lever=scene.options["lever"],
+        clamped=held.clamped if scene.options["boundary_volume"] else None,
+    )
 
 
 def _subsystems(asm: Assembly, scene: Scene, opts: Options, f: np.ndarray, held: Constraints):

@@ -60,17 +60,14 @@ def dof_groups(operators: list[sp.csr_matrix]) -> list[tuple[int, ...]]:
     """
     link = np.zeros((6, 6), bool)
     for c in operators:
-        coo = c.tocoo()
-        types = coo.col % 6
-        # per row, every type present is linked to the row's first type
-        order = np.argsort(coo.row, kind="stable")
-        rows, types = coo.row[order], types[order]
-        first = np.r_[0, np.flatnonzero(np.diff(rows)) + 1]
-        lead = np.repeat(types[first], np.diff(np.r_[first, rows.size]))
+        lengths = np.diff(c.indptr)
+        rows = np.flatnonzero(lengths)
+        types = c.indices % 6
+        # every type in a row is linked to the type of the row's first entry
+        lead = np.repeat(types[c.indptr[rows]], lengths[rows])
         link[lead, types] = True
     n, label = connected_components(sp.csr_matrix(link | link.T), directed=False)
-    groups = [tuple(int(t) for t in np.flatnonzero(label == g)) for g in range(n)]
-    return sorted(groups)
+    return sorted(tuple(int(t) for t in np.flatnonzero(label == g)) for g in range(n))
 
 
 @dataclass(frozen=True)
@@ -88,9 +85,21 @@ class Subsystem:
 
 def clean(strain: Strain) -> Strain:
     """Drop stored zeros, so that a row's sparsity says which DOFs it really touches."""
-    c = strain.operator.tocsr(copy=True)
-    c.eliminate_zeros()
+    c = strain.operator
+    c.eliminate_zeros()  # in place: the operator is this effect's own, freshly built
     return Strain(strain.name, c, strain.weights)
+
+
+def restrict_columns(c: sp.csr_matrix, local: np.ndarray) -> sp.csr_matrix:
+    """C with only the columns where ``local >= 0``, renumbered to ``local``, by rows."""
+    new = local[c.indices]
+    keep = new >= 0
+    counts = np.add.reduceat(keep, c.indptr[:-1]) if c.nnz else np.zeros(c.shape[0], int)
+    counts[np.diff(c.indptr) == 0] = 0  # reduceat repeats the next value for empty rows
+    indptr = np.concatenate([[0], np.cumsum(counts)])
+    return sp.csr_matrix(
+        (c.data[keep], new[keep], indptr), shape=(c.shape[0], int(local.max()) + 1)
+    )
 
 
 def check_stiffness(strains: list[Strain], held_mask: np.ndarray) -> None:
@@ -119,6 +128,9 @@ def build_subsystems(
     dof_type = np.arange(n_dofs) % 6
     check_stiffness(strains, held_mask)
     loaded = (f != 0) | (held_mask & (held_values != 0))
+    # all effects' rows in one operator: one product per group instead of one per effect
+    c_all = sp.vstack([s.operator for s in strains], format="csr")
+    w_all = np.concatenate([s.weights for s in strains])
     systems, idle = [], []
     for types in groups:
         in_group = np.isin(dof_type, types)
@@ -126,24 +138,22 @@ def build_subsystems(
             idle.append(group_name(types))
             continue
         free = np.flatnonzero(in_group & ~held_mask)
-        held = np.flatnonzero(in_group & held_mask)
-        K = sp.csr_matrix((free.size, free.size))
+        local = np.full(n_dofs, -1)
+        local[free] = np.arange(free.size)
+        cf = restrict_columns(c_all, local)
+        rows = np.flatnonzero(np.diff(cf.indptr))  # rows that reach a free DOF
+        cf, w = cf[rows], w_all[rows]
+        weighted = sp.csr_matrix(
+            (cf.data * np.repeat(w, np.diff(cf.indptr)), cf.indices, cf.indptr), shape=cf.shape
+        )
+        K = (cf.T.tocsr() @ weighted).tocsr()
         rhs = f[free].astype(float)
-        kept = total = 0
-        for s in strains:
-            c = s.operator
-            total += c.shape[0]
-            cf = c[:, free]
-            rows = np.flatnonzero(np.diff(cf.indptr))  # rows that reach a free DOF
-            kept += rows.size
-            if rows.size == 0:
-                continue
-            cf = cf[rows]
-            w = s.weights[rows]
-            K = K + (cf.T @ sp.diags(w) @ cf)
-            if held.size and np.any(held_values[held]):
-                rhs -= cf.T @ (w * (c[rows][:, held] @ held_values[held]))
-        systems.append(Subsystem(group_name(types), types, free, K.tocsr(), rhs, kept, total))
+        held = np.flatnonzero(in_group & held_mask)
+        if held.size and np.any(held_values[held]):
+            rhs -= weighted.T @ (c_all[rows][:, held] @ held_values[held])
+        systems.append(
+            Subsystem(group_name(types), types, free, K, rhs, int(rows.size), int(c_all.shape[0]))
+        )
     return systems, idle
 
 

@@ -11,6 +11,7 @@ Only the Qhull call itself iterates in compiled code; everything after it is num
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 from itertools import chain
 
@@ -207,8 +208,18 @@ def voronoi_2d(seeds, polygon) -> Tessellation2D:
     for cutoff in MIRROR_CUTOFFS * spacing:
         tess = _attempt(_try_voronoi_2d, seeds, normals, offsets, cutoff)
         if tess is not None and abs(tess.areas.sum() - domain_area) <= 1e-9 * domain_area:
+            _warn_dropped(tess.n_dropped)
             return tess
     raise GeometryError("seeds: the clipped Voronoi cells do not tile the domain")
+
+
+def _warn_dropped(n: int) -> None:
+    if n:
+        warnings.warn(
+            f"seeds: {n} degenerate face(s) smaller than {DEGENERATE_FACE_FRACTION:g} of the "
+            "median face were dropped (nearly co-circular seeds); their stiffness would be ~0",
+            stacklevel=3,
+        )
 
 
 def _attempt(try_fn, seeds, normals, offsets, cutoff):
@@ -306,6 +317,7 @@ def voronoi_3d(seeds, lower, upper) -> Tessellation3D:
     for cutoff in MIRROR_CUTOFFS * spacing:
         tess = _attempt(_try_voronoi_3d, seeds, normals, offsets, cutoff)
         if tess is not None and abs(_volume_3d(tess) - volume) <= 1e-9 * volume:
+            _warn_dropped(tess.n_dropped)
             return tess
     raise GeometryError("seeds: the clipped Voronoi cells do not tile the box")
 

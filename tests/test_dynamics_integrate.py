@@ -79,9 +79,7 @@ def integrator(mode, dt, v0=None, u0=None, damping=0.0, load=None, problem=None)
     )
     if mode == "linear":
         return LinearIntegrator(p.asm, p.K, p.inertia, **common)
-    return NonlinearIntegrator(
-        p.asm, scene.material, scene.effects, p.options, p.inertia, **common
-    )
+    return NonlinearIntegrator(p.asm, scene.material, scene.effects, p.options, p.inertia, **common)
 
 
 def max_energy_error(it, steps, every=5):
@@ -169,7 +167,13 @@ def test_omega_max_estimates_and_the_stability_limit():
     zeros = np.zeros(6 * asm.n_particles)
     for factor, bounded in ((0.999, True), (1.02, False)):
         it = LinearIntegrator(
-            asm, K, inertia, held.ravel(), zeros, zeros, dt=factor * 2 / exact,
+            asm,
+            K,
+            inertia,
+            held.ravel(),
+            zeros,
+            zeros,
+            dt=factor * 2 / exact,
             initial_displacement=top,
         )
         for _ in range(300):  # 1.5^300 ~ 1e53 above the limit: no overflow yet
@@ -183,7 +187,7 @@ def test_omega_max_estimates_and_the_stability_limit():
 
 def test_energy_of_a_freely_vibrating_plate_linear_10k_steps():
     """Relative energy error over 10^4 steps below 1e-4, and second order in dt."""
-    scene, p = plate_problem()
+    _scene, p = plate_problem()
     v0 = kirchhoff_velocity(p.asm, 1e-3)
     errors = []
     for cfl in (0.8, 0.4):
@@ -194,7 +198,7 @@ def test_energy_of_a_freely_vibrating_plate_linear_10k_steps():
 
 
 def nonlinear_energy_errors(steps: int, amplitude: float):
-    scene, p = plate_problem()
+    _scene, p = plate_problem()
     v0 = kirchhoff_velocity(p.asm, amplitude)
     out = []
     for cfl in (0.8, 0.4):
@@ -232,8 +236,16 @@ def test_a_tumbling_vibrating_plate_keeps_its_angular_momentum():
     v0 += kirchhoff_velocity(asm, 0.05)
     dt = stable_dt(p.omega_max, 0.5)
     it = NonlinearIntegrator(
-        asm, scene.material, scene.effects, p.options, p.inertia, p.held.mask, p.held.values,
-        np.zeros(6 * asm.n_particles), dt=dt, initial_velocity=v0,
+        asm,
+        scene.material,
+        scene.effects,
+        p.options,
+        p.inertia,
+        p.held.mask,
+        p.held.values,
+        np.zeros(6 * asm.n_particles),
+        dt=dt,
+        initial_velocity=v0,
     )
 
     def momentum():
@@ -348,7 +360,7 @@ def test_dynamic_relaxation_reaches_the_static_solution(mode):
 
 
 def test_fixed_damping_decays_the_motion():
-    scene, p = plate_problem()
+    _scene, p = plate_problem()
     v0 = kirchhoff_velocity(p.asm, 1e-3)
     it = integrator("linear", stable_dt(p.omega_max, 0.8), v0=v0, damping=20.0)
     e0 = it.energies()

@@ -99,7 +99,7 @@ def test_initial_velocity_by_region():
     )
     assert np.all(v[:, 0] == 1.0)
     assert np.all((v[:, 5] == 2.0) == (asm.positions[:, 0] >= 2.0))
-    with pytest.raises(SceneError, match="initial_velocity\\[0\\].velocity"):
+    with pytest.raises(SceneError, match=r"initial_velocity\[0\]\.velocity"):
         initial_velocity(asm, [{"velocity": [1.0, 2.0]}])
 
 
@@ -114,7 +114,9 @@ def test_progress_line_has_the_time_left():
 
 
 def test_run_writes_series_vtu_series_and_summary(tmp_path):
-    scene = load_scene(beam_scene(output_every=10, series_every=5, load={"shape": "ramp", "time": 0.01}))
+    scene = load_scene(
+        beam_scene(output_every=10, series_every=5, load={"shape": "ramp", "time": 0.01})
+    )
     result = run_dynamics(scene, tmp_path)
     assert result.steps == 40
     summary = json.loads((tmp_path / "dynamics.json").read_text())

@@ -9,24 +9,17 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from staticdem.assembly import stiffness
-from staticdem.builders import build_geometry
 from staticdem.dynamics import run_dynamics
-from staticdem.dynamics.inertia import cell_inertia
-from staticdem.dynamics.integrate import NonlinearIntegrator
 from staticdem.dynamics.run import DynamicsSettings, build_problem
-from staticdem.dynamics.timestep import omega_max, stable_dt
 from staticdem.dynamics.validation import (
     arc_tip,
     cantilever_scene,
     lowest_frequencies,
     plate_frequency,
     polygon_tip,
-    spherical_wave,
-    wave_speed,
+    richardson,
+    wave_errors,
 )
-from staticdem.effects import EFFECTS, Options
-from staticdem.material import Material
 from staticdem.scene import load_scene
 from staticdem.table1 import RADIUS, scene_dict
 
@@ -98,66 +91,6 @@ def test_first_frequency_from_a_time_series():
 
 
 # ---------------------------------------------------------------- waves
-
-
-def wave_errors(size: int, sigmas, mode="nonlinear", jitter=0.0) -> dict:
-    """Speed errors c_fit/c - 1 of spherical P and S pulses in a lattice block.
-
-    Each pulse is the exact continuum wave of a Gaussian potential of width sigma
-    (a multiple of the spacing), started at rest at the block's centre; the fit runs
-    until the front (3 sigma beyond the travel) is half a spacing from the faces,
-    before any reflection.
-    """
-    seeds = {"method": "lattice", "spacing": 1.0}
-    if jitter:
-        seeds = {"method": "jittered", "spacing": 1.0, "jitter": jitter, "seed": 1}
-    asm = build_geometry({"kind": "block", "size": [size] * 3, "seeds": seeds})
-    mat = Material(1.0, 0.25, 1.0)
-    speeds = {"P": np.sqrt(mat.Kv + mat.Ks), "S": np.sqrt(mat.Ks / 2)}
-    opts = Options()
-    K = stiffness(asm, mat, EFFECTS, opts)
-    inertia = cell_inertia(asm, mat.density)
-    n = asm.n_particles
-    held = np.zeros((n, 6), bool)
-    dt0 = stable_dt(omega_max(K, inertia.blocks(), held, "gershgorin"), 0.8)
-    x = asm.positions - asm.positions.mean(axis=0)
-    half = size / 2
-    inside = np.linalg.norm(x, axis=1) < half - 0.5
-    amplitude = 1e-4  # small: the nonlinear forces stay in their linear range
-    out = {}
-    for sigma in sigmas:
-        travel = half - 1.0 - 3.0 * sigma
-        for kind, c in speeds.items():
-            steps = int(np.ceil(travel / c / dt0))
-            dt = travel / c / steps
-            u0 = amplitude * spherical_wave(x, 0.0, c, sigma, kind)
-            common = dict(
-                held_mask=held,
-                held_values=np.zeros(6 * n),
-                load=np.zeros(6 * n),
-                dt=dt,
-                initial_displacement=u0,
-            )
-            if mode == "linear":
-                from staticdem.dynamics.integrate import LinearIntegrator
-
-                it = LinearIntegrator(asm, K, inertia, **common)
-            else:
-                it = NonlinearIntegrator(asm, mat, EFFECTS, opts, inertia, **common)
-            snaps = []
-            for k in range(steps):
-                it.step()
-                if (k + 1) % max(1, steps // 3) == 0:
-                    snaps.append((it.t, it.displacement()))
-            fit, _ = wave_speed(x, snaps, c, sigma, kind, inside, amplitude)
-            out[(sigma, kind)] = fit / c - 1
-    return out
-
-
-def richardson(errors: dict, s1: float, s2: float, kind: str) -> float:
-    """Long-wave limit of an error of second order in spacing/sigma (lattice dispersion)."""
-    e1, e2 = errors[(s1, kind)], errors[(s2, kind)]
-    return (e2 * s2**2 - e1 * s1**2) / (s2**2 - s1**2)
 
 
 def test_wave_speeds_in_a_block():

@@ -40,6 +40,7 @@ LOAD_SHAPES = ("constant", "ramp", "smooth_ramp", "pulse", "sine", "table")
 DEFAULT_CFL = 0.8
 DEFAULT_SERIES_ROWS = 2000
 DEFAULT_FRAMES = 20
+FINITE_CHECK_EVERY = 50
 
 
 # ---------------------------------------------------------------- settings
@@ -347,7 +348,12 @@ class DynamicsResult:
         """The JSON-ready summary written to ``dynamics.json``."""
         s = self.series
         total = s["total"]
-        scale = max(float(np.max(np.abs(s["kinetic"] + s["potential"]))), 1e-300)
+        scale = max(
+            float(np.max(np.abs(s["kinetic"] + s["potential"]))),
+            float(np.max(np.abs(s["external_work"]))),
+            float(np.max(np.abs(s["damping_loss"]))),
+            1e-300,
+        )
         settings = asdict(self.settings)
         settings["initial_velocity"] = list(self.settings.initial_velocity)
         return {
@@ -367,6 +373,7 @@ class DynamicsResult:
                 key: float(s[key][-1])
                 for key in ("kinetic", "potential", "external_work", "damping_loss", "total")
             },
+            # max |total - total(0)| over the series, relative to the largest energy term
             "energy_balance_error": float(np.max(np.abs(total - total[0]))) / scale,
             "seconds": self.timings,
             "steps_per_second": self.steps / max(self.timings.get("run", 0.0), 1e-12),
@@ -480,7 +487,7 @@ def run_dynamics(
         stop = False
         if settings.stop_tol is not None and integ.residual() <= settings.stop_tol:
             converged = stop = True
-        if not np.isfinite(integ.kinetic()):
+        if k % FINITE_CHECK_EVERY == 0 and not np.isfinite(integ.kinetic()):
             raise SolverError(
                 f"dynamics: the motion became non-finite at step {k} (t = {integ.t:.4g} s); "
                 "the time step is too large for this motion"

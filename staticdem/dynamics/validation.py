@@ -1,8 +1,8 @@
 """Closed-form references and set-ups for validating the dynamics (tests and benchmarks).
 
 - :func:`spherical_wave`: the exact P or S spherical wave of a Gaussian potential in
-  an unbounded isotropic solid, and :func:`wave_speed`, which fits the speed of a
-  simulated one to it;
+  an unbounded isotropic solid; :func:`wave_speed` fits the speed of a simulated one
+  to it, and :func:`wave_errors` runs the study in a block;
 - :func:`plate_frequency`: the first frequency of a clamped circular plate,
   10.2158 / R^2 sqrt(D / (rho h)), and :func:`lowest_frequencies` of a problem;
 - :func:`arc_tip` and :func:`polygon_tip`: the tip of a cantilever under a tip moment,
@@ -18,7 +18,13 @@ import scipy.sparse.linalg as spl
 from scipy.optimize import minimize_scalar
 
 from ..analytic import plate_rigidity
-from .inertia import block_diagonal
+from ..assembly import stiffness
+from ..builders import build_geometry
+from ..effects import EFFECTS, Options
+from ..material import Material
+from .inertia import block_diagonal, cell_inertia
+from .integrate import LinearIntegrator, NonlinearIntegrator
+from .timestep import omega_max, stable_dt
 
 #: lambda_1^2 of the clamped circular plate: omega_1 = 10.2158 / R^2 sqrt(D / (rho h))
 CLAMPED_PLATE_ROOT = 10.2158
@@ -116,6 +122,64 @@ def wave_speed(
         for t, _ in snapshots
     )
     return float(best.x), math.sqrt(misfit(best.x) / norm)
+
+
+def wave_errors(size: int, sigmas, mode="nonlinear", jitter=0.0) -> dict:
+    """Speed errors c_fit/c - 1 of spherical P and S pulses in a lattice block.
+
+    Each pulse is the exact continuum wave of a Gaussian potential of width sigma
+    (a multiple of the spacing), started at rest at the block's centre; the fit runs
+    until the front (3 sigma beyond the travel) is half a spacing from the faces,
+    before any reflection.
+    """
+    seeds = {"method": "lattice", "spacing": 1.0}
+    if jitter:
+        seeds = {"method": "jittered", "spacing": 1.0, "jitter": jitter, "seed": 1}
+    asm = build_geometry({"kind": "block", "size": [size] * 3, "seeds": seeds})
+    mat = Material(1.0, 0.25, 1.0)
+    speeds = {"P": np.sqrt(mat.Kv + mat.Ks), "S": np.sqrt(mat.Ks / 2)}
+    opts = Options()
+    K = stiffness(asm, mat, EFFECTS, opts)
+    inertia = cell_inertia(asm, mat.density)
+    n = asm.n_particles
+    held = np.zeros((n, 6), bool)
+    dt0 = stable_dt(omega_max(K, inertia.blocks(), held, "gershgorin"), 0.8)
+    x = asm.positions - asm.positions.mean(axis=0)
+    half = size / 2
+    inside = np.linalg.norm(x, axis=1) < half - 0.5
+    amplitude = 1e-4  # small: the nonlinear forces stay in their linear range
+    out = {}
+    for sigma in sigmas:
+        travel = half - 1.0 - 3.0 * sigma
+        for kind, c in speeds.items():
+            steps = int(np.ceil(travel / c / dt0))
+            dt = travel / c / steps
+            u0 = amplitude * spherical_wave(x, 0.0, c, sigma, kind)
+            common = dict(
+                held_mask=held,
+                held_values=np.zeros(6 * n),
+                load=np.zeros(6 * n),
+                dt=dt,
+                initial_displacement=u0,
+            )
+            if mode == "linear":
+                it = LinearIntegrator(asm, K, inertia, **common)
+            else:
+                it = NonlinearIntegrator(asm, mat, EFFECTS, opts, inertia, **common)
+            snaps = []
+            for k in range(steps):
+                it.step()
+                if (k + 1) % max(1, steps // 3) == 0:
+                    snaps.append((it.t, it.displacement()))
+            fit, _ = wave_speed(x, snaps, c, sigma, kind, inside, amplitude)
+            out[(sigma, kind)] = fit / c - 1
+    return out
+
+
+def richardson(errors: dict, s1: float, s2: float, kind: str) -> float:
+    """Long-wave limit of an error of second order in spacing/sigma (lattice dispersion)."""
+    e1, e2 = errors[(s1, kind)], errors[(s2, kind)]
+    return (e2 * s2**2 - e1 * s1**2) / (s2**2 - s1**2)
 
 
 # ---------------------------------------------------------------- plates

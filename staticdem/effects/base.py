@@ -70,7 +70,8 @@ def lever_point(asm: Assembly, options: Options) -> np.ndarray:
 def link_rows(asm: Assembly, ua, ta, ub, tb) -> sp.csr_matrix:
     """One sparse row per link from (M, 3) coefficients on u_A, theta_A, u_B, theta_B.
 
-    A coefficient given as None is zero.
+    A coefficient given as None is zero. Each row has the same number of entries, so
+    the CSR arrays are laid out directly, with no COO sort.
     """
     m = asm.n_links
     a, b = asm.links[:, 0], asm.links[:, 1]
@@ -79,12 +80,15 @@ def link_rows(asm: Assembly, ua, ta, ub, tb) -> sp.csr_matrix:
         for c, p, off in ((ua, a, 0), (ta, a, 3), (ub, b, 0), (tb, b, 3))
         if c is not None
     ]
-    rows = np.tile(np.repeat(np.arange(m), 3), len(blocks))
     cols = np.concatenate(
-        [((DOF_PER_PARTICLE * p + off)[:, None] + np.arange(3)).ravel() for _, p, off in blocks]
+        [(DOF_PER_PARTICLE * p + off)[:, None] + np.arange(3) for _, p, off in blocks], axis=1
     )
-    data = np.concatenate([np.asarray(c, float).ravel() for c, _, _ in blocks])
-    return sp.csr_matrix((data, (rows, cols)), shape=(m, DOF_PER_PARTICLE * asm.n_particles))
+    data = np.concatenate([np.asarray(c, float) for c, _, _ in blocks], axis=1)
+    width = cols.shape[1]
+    return sp.csr_matrix(
+        (data.ravel(), cols.ravel(), np.arange(0, m * width + 1, width)),
+        shape=(m, DOF_PER_PARTICLE * asm.n_particles),
+    )
 
 
 def incidence(asm: Assembly) -> sp.csr_matrix:
