@@ -29,11 +29,13 @@ from staticdem.dynamics.timestep import stable_dt
 from staticdem.dynamics.validation import (
     arc_tip,
     cantilever_scene,
+    fit_cosines,
     lowest_frequencies,
     plate_frequency,
     polygon_tip,
     richardson,
     wave_errors,
+    zero_crossing_frequency,
 )
 from staticdem.io import write_json
 from staticdem.scene import load_scene, run
@@ -239,23 +241,25 @@ def bench_frequency() -> dict:
     }
     t0 = time.perf_counter()
     res = run_dynamics(load_scene(d))
-    t, w = res.series["time"], res.series["centre.uz"]
-    up = np.flatnonzero((w[:-1] < 0) != (w[1:] < 0))
-    crossings = t[up] - w[up] * (t[up + 1] - t[up]) / (w[up + 1] - w[up])
-    period = 2 * (crossings[-1] - crossings[0]) / (len(crossings) - 1)
-    measured = 2 * np.pi / period
+    # released in the middle of the first step (the load acts in its first half kick)
+    t, w = res.series["time"] - 0.5 * res.dt, res.series["centre.uz"]
+    crossing = zero_crossing_frequency(t, w)
+    measured = fit_cosines(t, w, [crossing, 2.1 * crossing, 3.9 * crossing])[0]
     series = {
         "nu": 0.25,
         "h": 0.1,
+        "periods": 2.05,
         "omega_eigsh": w1,
-        "omega_time_series": measured,
-        "rel_difference": measured / w1 - 1,
+        "omega_time_series_fit": measured,
+        "omega_zero_crossings": crossing,
+        "rel_difference_fit": measured / w1 - 1,
+        "rel_difference_zero_crossings": crossing / w1 - 1,
         "steps": res.steps,
         "seconds": time.perf_counter() - t0,
     }
     say(
-        f"frequency from the time series: {measured:.5g} vs eigsh {w1:.5g} "
-        f"({100 * (measured / w1 - 1):+.3f} %), {res.steps} steps"
+        f"frequency from the time series: fit {measured:.6g}, zero crossings {crossing:.6g}, "
+        f"eigsh {w1:.6g} ({measured / w1 - 1:+.1e}, {crossing / w1 - 1:+.1e}), {res.steps} steps"
     )
     return {
         "density": rho,

@@ -5,10 +5,11 @@ Run:  python benchmarks/converge_table1.py [--out DIR] [--figures docs/figures] 
 The same as
 
     staticdem converge --table1 --mesh cvt-rings --solver direct \\
-        --coarsest 1.0 --ratio 1.41421356 --levels 10 \\
+        --coarsest 1.0 --ratio 1.41421356 --levels 9 \\
         --fem morley rm --fem-solver spsolve splu-sym --out DIR
 
-(spacing 1.0 m down to 0.044 m, 469 to about 247 000 particles). Finished runs are
+(spacing 1.0 m down to 0.0625 m, 469 to about 123 000 particles; add
+``--levels 10`` for 247 000). Finished runs are
 recorded in DIR/runs; rerunning the command resumes an interrupted study and only
 rebuilds the report when nothing is left to do. With --figures, the PNGs are copied
 there with the prefix ``table1_`` (docs/accuracy.md shows them).
@@ -29,7 +30,7 @@ ARGS = [
     "--solver", "direct",
     "--coarsest", "1.0",
     "--ratio", "1.41421356",
-    "--levels", "10",
+    "--levels", "9",
 ]  # fmt: skip
 
 

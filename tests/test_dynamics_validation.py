@@ -14,11 +14,13 @@ from staticdem.dynamics.run import DynamicsSettings, build_problem
 from staticdem.dynamics.validation import (
     arc_tip,
     cantilever_scene,
+    fit_cosines,
     lowest_frequencies,
     plate_frequency,
     polygon_tip,
     richardson,
     wave_errors,
+    zero_crossing_frequency,
 )
 from staticdem.scene import load_scene
 from staticdem.table1 import RADIUS, scene_dict
@@ -50,7 +52,10 @@ def test_first_frequency_of_all_table1_plates(nu, h):
 
 def test_first_frequency_from_a_time_series():
     """Released from its static deflection, the small clamped plate's centre swings at
-    the first eigenfrequency (period from the zero crossings over three periods)."""
+    the first eigenfrequency: a least-squares fit of three cosines to the centre's
+    deflection over three periods (from rest, so no sines; the release happens in
+    the middle of the first step) gives omega_1 of the eigenproblem to 1e-5
+    (measured 3.5e-6); zero crossings alone read it 0.2 % low (higher modes)."""
     R, h, rho = 2.0, 0.1, 1000.0
     d = {
         "geometry": {
@@ -70,7 +75,7 @@ def test_first_frequency_from_a_time_series():
         "probes": [{"name": "centre", "point": [0.0, 0.0, 0.0]}],
         "dynamics": {
             "mode": "linear",
-            "duration": 2.6,
+            "duration": 2.5,
             "initial_state": "static",
             "load": {"shape": "pulse", "time": 0.0},
             "series_every": 1,
@@ -78,15 +83,13 @@ def test_first_frequency_from_a_time_series():
     }
     scene = load_scene(d)
     result = run_dynamics(scene)
-    t, w = result.series["time"], result.series["centre.uz"]
-    up = np.flatnonzero((w[:-1] < 0) != (w[1:] < 0))
-    crossings = t[up] - w[up] * (t[up + 1] - t[up]) / (w[up + 1] - w[up])
-    assert len(crossings) >= 6
-    period = 2 * (crossings[-1] - crossings[0]) / (len(crossings) - 1)
-    measured = 2 * np.pi / period
+    t, w = result.series["time"] - 0.5 * result.dt, result.series["centre.uz"]
+    crossing = zero_crossing_frequency(t, w)
+    measured = fit_cosines(t, w, [crossing, 2.1 * crossing, 3.9 * crossing])[0]
     p = build_problem(scene, DynamicsSettings(steps=1))
     w1 = lowest_frequencies(p.K, p.inertia, p.held.mask)[0]
-    assert measured == pytest.approx(w1, rel=2e-3)
+    assert measured == pytest.approx(w1, rel=1e-5)
+    assert crossing == pytest.approx(w1, rel=5e-3)
     assert w1 == pytest.approx(plate_frequency(R, 1.0e7, 0.25, h, rho), rel=0.01)
 
 

@@ -182,7 +182,7 @@ BAD_SCENES = {
     "missing geometry": (lambda s: s.pop("geometry"), r"^geometry: missing required section"),
     "missing E": (lambda s: s["material"].pop("E"), r"^material\.E: missing"),
     "nu = 0.5": (lambda s: s["material"].update(nu=0.5), r"^material\.nu: "),
-    "nu = -0.1": (lambda s: s["material"].update(nu=-0.1), r"^material\.nu: "),
+    "nu = -1 (no bulk stiffness)": (lambda s: s["material"].update(nu=-1.0), r"^material\.nu: "),
     "nu as text": (lambda s: s["material"].update(nu="0.3"), r"^material\.nu: "),
     "E = 0": (lambda s: s["material"].update(E=0), r"^material\.E: "),
     "E < 0": (lambda s: s["material"].update(E=-1.0e7), r"^material\.E: "),

@@ -4,7 +4,8 @@
   an unbounded isotropic solid; :func:`wave_speed` fits the speed of a simulated one
   to it, and :func:`wave_errors` runs the study in a block;
 - :func:`plate_frequency`: the first frequency of a clamped circular plate,
-  10.2158 / R^2 sqrt(D / (rho h)), and :func:`lowest_frequencies` of a problem;
+  10.2158 / R^2 sqrt(D / (rho h)), :func:`lowest_frequencies` of a problem, and
+  :func:`fit_cosines` / :func:`zero_crossing_frequency` to read them off a time series;
 - :func:`arc_tip` and :func:`polygon_tip`: the tip of a cantilever under a tip moment,
   continuous (a circular arc of curvature M/EI) and discrete (exact for the DEM chain).
 """
@@ -272,3 +273,40 @@ def cantilever_scene(
         },
     }
     return scene, moment, EI
+
+
+def fit_cosines(t: np.ndarray, w: np.ndarray, omegas) -> np.ndarray:
+    """Frequencies of w(t) = sum_k a_k cos(omega_k t), by nonlinear least squares.
+
+    A motion released from rest with no load is a sum of cosines of its modes; fitting
+    the first few (starting from ``omegas``) reads omega_1 without the bias that the
+    higher modes give to zero crossings. Returns the fitted omegas, ascending.
+    """
+    from scipy.optimize import least_squares
+
+    t = np.asarray(t, float)
+    w = np.asarray(w, float)
+    scale = float(np.max(np.abs(w))) or 1.0
+    k = len(omegas)
+
+    def design(om):
+        return np.cos(np.outer(t, om))
+
+    def residual(om):
+        a = design(om)
+        coef, *_ = np.linalg.lstsq(a, w / scale, rcond=None)
+        return a @ coef - w / scale
+
+    fit = least_squares(residual, np.asarray(omegas, float), x_scale=np.asarray(omegas, float))
+    return np.sort(fit.x[:k])
+
+
+def zero_crossing_frequency(t: np.ndarray, w: np.ndarray) -> float:
+    """omega from the mean spacing of the zero crossings of w(t) (linear interpolation)."""
+    t, w = np.asarray(t, float), np.asarray(w, float)
+    i = np.flatnonzero((w[:-1] < 0) != (w[1:] < 0))
+    if len(i) < 2:
+        raise ValueError("zero_crossing_frequency: fewer than two zero crossings")
+    crossings = t[i] - w[i] * (t[i + 1] - t[i]) / (w[i + 1] - w[i])
+    half_period = (crossings[-1] - crossings[0]) / (len(crossings) - 1)
+    return float(np.pi / half_period)

@@ -70,7 +70,7 @@ def test_mutated_scenes_give_a_result_or_a_project_error(mutations):
     for path, value in mutations:
         node = scene
         for key in path[:-1]:
-            node = node[key] if isinstance(node, dict) else node[key]
+            node = node[key]
             if not isinstance(node, dict | list):
                 break
         else:
@@ -84,7 +84,7 @@ def test_mutated_scenes_give_a_result_or_a_project_error(mutations):
 @settings(max_examples=40, deadline=None)
 @given(
     st.dictionaries(
-        st.sampled_from(KNOWN_KEYS + ["junk"]),
+        st.sampled_from([*KNOWN_KEYS, "junk"]),
         st.one_of(ATOMS, st.dictionaries(st.text(max_size=4), ATOMS, max_size=3)),
         max_size=5,
     )
