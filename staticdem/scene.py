@@ -328,7 +328,8 @@ def _subsystems(asm: Assembly, scene: Scene, opts: Options, f: np.ndarray, held:
     """The loaded decoupled groups' free systems (one group of all 6 DOF types if not reducing)."""
     parts = [clean(s) for s in strains(asm, scene.material, scene.effects, opts)]
     groups = dof_groups([p.operator for p in parts]) if scene.solver.reduce else [tuple(range(6))]
-    return build_subsystems(parts, f, held.mask, held.values, groups)
+    matrix_free = scene.solver.method == "matrix_free"
+    return build_subsystems(parts, f, held.mask, held.values, groups, matrix_free)
 
 
 def _solve_subsystems(

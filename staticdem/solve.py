@@ -21,7 +21,7 @@ from .errors import SceneError, SingularSystemError, SolverError
 from .geometry import Assembly
 from .supports import Constraints
 
-SOLVERS = ("direct", "amg")
+SOLVERS = ("direct", "amg", "matrix_free")
 REFINEMENT_STEPS = 5
 MOTION_NAMES = (
     "translation x",
@@ -216,6 +216,11 @@ class LinearSolver:
         self.method = settings.method
         if settings.method == "direct":
             self._lu = _factorise(self.K)
+        elif settings.method == "matrix_free":
+            if sp.issparse(self.K):
+                raise SolverError(
+                    "solver.matrix_free: needs the strain operator, not an assembled K"
+                )
         else:
             self._scale = 1.0 / np.sqrt(self.K.diagonal())
             self._ml = _hierarchy(self._scaled(self.K), self.near_null / self._scale[:, None])
@@ -264,6 +269,8 @@ class LinearSolver:
         iters, factor = 1, None
         if self._lu is not None:
             x = _refine(self.K, self._lu, b, self.settings.tol)
+        elif self.method == "matrix_free":
+            x, iters, factor = self._jacobi_cg(b)
         else:
             x, iters, factor = self._amg(b)
             if x is None:
@@ -299,6 +306,31 @@ class LinearSolver:
         )
         return (x if ok else None), iters, factor
 
+    def _jacobi_cg(self, b):
+        """CG preconditioned by the diagonal, on the operator: no matrix is formed."""
+        inv_diag = 1.0 / self.K.diagonal()
+        op = spl.LinearOperator(self.K.shape, matvec=lambda v: self.K @ v, dtype=float)
+        prec = spl.LinearOperator(self.K.shape, matvec=lambda v: inv_diag * v, dtype=float)
+        count = [0]
+
+        def step(_xk):
+            count[0] += 1
+
+        x, info = spl.cg(
+            op,
+            b,
+            rtol=0.5 * self.settings.tol,
+            maxiter=self.settings.maxiter,
+            M=prec,
+            callback=step,
+        )
+        if info != 0:
+            raise SolverError(
+                f"solver.matrix_free: Jacobi-CG did not reach solver.tol = {self.settings.tol:g} in "
+                f"{count[0]} iterations; raise solver.maxiter or use 'amg' or 'direct'"
+            )
+        return x, count[0], None
+
     def _report(self, x, b, norm_b, iters, factor) -> SolveReport:
         if not np.all(np.isfinite(x)):
             raise SingularSystemError(
@@ -327,7 +359,8 @@ def residual_floor(kff: sp.csr_matrix, x: np.ndarray, norm_b: float) -> float:
     grows with the particle count and with D/h; it passes 1e-8 near 30 000 particles
     of the thinnest Table 1 plate.
     """
-    return float(np.finfo(float).eps * np.linalg.norm(abs(kff) @ np.abs(x)) / norm_b)
+    ax = kff.abs_matvec(np.abs(x)) if hasattr(kff, "abs_matvec") else abs(kff) @ np.abs(x)
+    return float(np.finfo(float).eps * np.linalg.norm(ax) / norm_b)
 
 
 def _factorise(kff: sp.csr_matrix):

@@ -77,7 +77,7 @@ class Subsystem:
     name: str
     types: tuple[int, ...]
     dofs: np.ndarray  # global free DOF indices of the group
-    K: sp.csr_matrix
+    K: sp.csr_matrix | StrainOperator
     rhs: np.ndarray
     rows_kept: int
     rows_total: int
@@ -122,8 +122,12 @@ def build_subsystems(
     held_mask: np.ndarray,
     held_values: np.ndarray,
     groups: list[tuple[int, ...]],
+    matrix_free: bool = False,
 ) -> tuple[list[Subsystem], list[str]]:
-    """The loaded groups' free systems, and the names of the groups left at zero."""
+    """The loaded groups' free systems, and the names of the groups left at zero.
+
+    With ``matrix_free`` each system's K is a :class:`StrainOperator` instead of a matrix.
+    """
     n_dofs = f.size
     dof_type = np.arange(n_dofs) % 6
     check_stiffness(strains, held_mask)
@@ -146,7 +150,7 @@ def build_subsystems(
         weighted = sp.csr_matrix(
             (cf.data * np.repeat(w, np.diff(cf.indptr)), cf.indices, cf.indptr), shape=cf.shape
         )
-        K = (cf.T.tocsr() @ weighted).tocsr()
+        K = StrainOperator(cf, w) if matrix_free else (cf.T.tocsr() @ weighted).tocsr()
         rhs = f[free].astype(float)
         held = np.flatnonzero(in_group & held_mask)
         if held.size and np.any(held_values[held]):
@@ -157,26 +161,33 @@ def build_subsystems(
     return systems, idle
 
 
-def operator_matrix_free(strains: list[Strain], free: np.ndarray):
-    """K_ff as a LinearOperator applying sum_e C_e^T (w_e (C_e x)), and its diagonal."""
-    from scipy.sparse.linalg import LinearOperator
+class StrainOperator:
+    """K_ff = C_f^T diag(w) C_f applied as products, never formed (``solver.method =
+    "matrix_free"``).
 
-    parts = []
-    diag = np.zeros(free.size)
-    for s in strains:
-        cf = s.operator[:, free].tocsr()
-        rows = np.flatnonzero(np.diff(cf.indptr))
-        cf, w = cf[rows], s.weights[rows]
-        parts.append((cf, cf.T.tocsr(), w))
-        diag += np.asarray(cf.multiply(cf).T @ w).ravel()
+    It stores the strain rows, which on a plate's bending subsystem need less memory
+    than K itself, because the volumetric terms couple two rings of neighbours in K
+    but only one in each row of C.
+    """
 
-    def matvec(x):
-        y = np.zeros(free.size)
-        for cf, cft, w in parts:
-            y += cft @ (w * (cf @ x))
-        return y
+    def __init__(self, cf: sp.csr_matrix, w: np.ndarray) -> None:
+        self.cf, self.cft, self.w = cf, cf.T.tocsr(), w
+        self.shape = (cf.shape[1], cf.shape[1])
+        self.nnz = cf.nnz
 
-    return LinearOperator((free.size, free.size), matvec=matvec, dtype=float), diag
+    def __matmul__(self, x: np.ndarray) -> np.ndarray:
+        return self.cft @ (self.w * (self.cf @ x))
+
+    def diagonal(self) -> np.ndarray:
+        return np.asarray(self.cf.multiply(self.cf).T @ self.w).ravel()
+
+    def abs_matvec(self, x: np.ndarray) -> np.ndarray:
+        """|C|^T w |C| x, an upper bound of |K| x (for the rounding floor)."""
+        a = abs(self.cf)
+        return a.T @ (self.w * (a @ x))
+
+    def tocsr(self) -> StrainOperator:
+        return self
 
 
 def describe(

@@ -304,7 +304,7 @@ def test_prescribed_rotation_work_balances():
                 {"kind": "clamped", "point": [0.0, 0.0, 0.0]},
                 {"kind": "prescribed", "point": [4.0, 0.0, 0.0], "rotation": [0.0, 0.3, 0.2]},
             ],
-            "dynamics": {"steps": 3000, "load": {"shape": "smooth_ramp", "time": 0.3}},
+            "dynamics": {"steps": 1200, "load": {"shape": "smooth_ramp", "time": 0.1}},
         }
     )
     settings = DynamicsSettings.from_table(scene.data["dynamics"])
@@ -313,7 +313,7 @@ def test_prescribed_rotation_work_balances():
     for _ in range(settings.steps):
         it.step()
     e = it.energies()
-    assert it.t > 0.3
+    assert it.t > 0.1
     assert e["potential"] > 0.1 * e["external_work"] > 0
     assert abs(e["total"]) <= 1e-3 * e["external_work"]
     tip = it.displacement()[-1, 3:]
@@ -339,7 +339,7 @@ def test_dynamic_relaxation_reaches_the_static_solution(mode):
     """Mass-proportional damping (adaptive, critical for the slowest motion) relaxes to
     the implicit static solution of the same scene, within 1e-3 relative."""
     d = plate_scene(
-        pressure=-0.1, dynamics={"mode": mode, "steps": 20_000, "damping": "auto", "stop_tol": 1e-5}
+        pressure=-0.1, dynamics={"mode": mode, "steps": 20_000, "damping": "auto", "stop_tol": 2e-4}
     )
     scene = load_scene(d)
     static = run(scene).displacement

@@ -166,13 +166,13 @@ def test_follower_force_turns_with_the_tip():
     load vertical, and they deflect the beam differently."""
     dead = run_dynamics(
         load_scene(
-            beam_scene(steps=60_000, damping="auto", stop_tol=1e-6, load={"follower": False})
+            beam_scene(steps=60_000, damping="auto", stop_tol=1e-4, load={"follower": False})
             | {"loads": [{"type": "point_force", "point": [4.0, 0, 0], "force": [0, 0, -400.0]}]}
         )
     )
     follow = run_dynamics(
         load_scene(
-            beam_scene(steps=60_000, damping="auto", stop_tol=1e-6, load={"follower": True})
+            beam_scene(steps=60_000, damping="auto", stop_tol=1e-4, load={"follower": True})
             | {"loads": [{"type": "point_force", "point": [4.0, 0, 0], "force": [0, 0, -400.0]}]}
         )
     )

@@ -146,3 +146,24 @@ def test_report_says_what_was_simulated_and_why():
     assert "effect dropped: volumetric (nu = 0" in text
     assert "subsystem bending (uz+rx+ry)" in text
     assert "subsystem membrane: not solved" in text
+
+
+def test_matrix_free_operator_gives_the_direct_answer():
+    base = scene(PLATE, PLATE_SUPPORT, LOADS["both"])
+    direct = run(load_scene(base))
+    free = copy.deepcopy(base)
+    free["solver"] = {"method": "matrix_free", "tol": 1e-11, "maxiter": 50000}
+    mf = run(load_scene(free))
+    assert {s["method"] for s in mf.subsystems} == {"matrix_free"}
+    assert all(s["iterations"] > 1 for s in mf.subsystems)
+    a, b = mf.displacement, direct.displacement
+    assert np.linalg.norm(a - b) <= 1e-8 * np.linalg.norm(b)
+
+
+def test_matrix_free_that_cannot_converge_says_so():
+    from staticdem.errors import SolverError
+
+    bad = scene(PLATE, PLATE_SUPPORT, LOADS["bending"])
+    bad["solver"] = {"method": "matrix_free", "tol": 1e-10, "maxiter": 3}
+    with pytest.raises(SolverError, match=r"solver\.matrix_free: Jacobi-CG did not reach"):
+        run(load_scene(bad))
