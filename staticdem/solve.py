@@ -223,7 +223,8 @@ class LinearSolver:
                 )
         else:
             self._scale = 1.0 / np.sqrt(self.K.diagonal())
-            self._ml = _hierarchy(self._scaled(self.K), self.near_null / self._scale[:, None])
+            self._a = self._scaled(self.K)
+            self._ml = _hierarchy(self._a, self.near_null / self._scale[:, None])
 
     def _scaled(self, K):
         d = sp.diags(self._scale)
@@ -237,7 +238,7 @@ class LinearSolver:
         other.__dict__.update(self.__dict__)
         other.K = K.tocsr()
         other._check_diagonal()
-        other._scale = self._scale  # the old scaling and hierarchy precondition the new K
+        other._a = other._scaled(other.K)  # the old scaling and hierarchy precondition the new K
         return other
 
     def _check_diagonal(self) -> None:
@@ -286,12 +287,16 @@ class LinearSolver:
 
     def _amg(self, b):
         """AMG-preconditioned CG; x is None when CG did not reach the tolerance."""
+        from pyamg.krylov import cg
+
         residuals: list[float] = []
         d = self._scale
-        y = self._ml.solve(
+        # CG on this K, preconditioned by the hierarchy (which may be a previous K's)
+        y, _ = cg(
+            self._a,
             d * b,
+            M=self._ml.aspreconditioner(cycle="V"),
             tol=0.5 * self.settings.tol,
-            accel="cg",
             maxiter=self.settings.maxiter,
             residuals=residuals,
         )
