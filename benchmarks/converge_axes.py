@@ -7,12 +7,12 @@ The same as
     staticdem converge --table1 --cases 0.25:0.1 0.49:0.025 \\
         --mesh jittered cvt jittered-rings cvt-rings \\
         --solver direct amg:1e-4 amg:1e-6 amg:1e-8 \\
-        --coarsest 1.0 --levels 4 --budget 120 \\
+        --coarsest 1.0 --levels 4 --budget 60 \\
         --fem morley rm --fem-solver spsolve splu-sym --out DIR
 
 on two Table 1 cases: the default scene's (nu = 0.25, h = 0.1 m) and the thin,
 nearly incompressible one (nu = 0.49, h = 0.025 m). Runs that the budget predicts to
-take over 120 s are skipped and listed. Rerunning resumes; with --figures the PNGs
+take over 60 s are skipped and listed. Rerunning resumes; with --figures the PNGs
 are copied there with the prefix ``axes_``.
 """
 
@@ -29,7 +29,7 @@ ARGS = [
     "--solver", "direct", "amg:1e-4", "amg:1e-6", "amg:1e-8",
     "--coarsest", "1.0",
     "--levels", "4",
-    "--budget", "120",
+    "--budget", "60",
 ]  # fmt: skip
 
 if __name__ == "__main__":

@@ -94,6 +94,21 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--solver", choices=("direct", "amg"), help="override [solver].method")
     r.add_argument("--quiet", action="store_true")
 
+    from . import dynamics
+
+    d = sub.add_parser(
+        "dynamics", help="explicit dynamics or dynamic relaxation of a scene (docs/dynamics.md)"
+    )
+    dynamics.add_arguments(d)
+
+    from . import converge
+
+    c = sub.add_parser(
+        "converge",
+        help="refinement / mesh / solver sweep against the analytical solution (docs/accuracy.md)",
+    )
+    converge.add_arguments(c)
+
     t = sub.add_parser("table1", help="reproduce the paper's Table 1 (clamped circular plate)")
     t.add_argument("--seed", type=int, nargs="+", default=[0], help="mesh random seed(s)")
     t.add_argument("--solver", choices=("direct", "amg"), default="direct")
@@ -106,7 +121,7 @@ def _parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
-        return {"mesh": cmd_mesh, "run": cmd_run, "table1": cmd_table1}[args.command](args)
+        return COMMANDS[args.command](args)
     except StaticDemError as exc:
         print(f"staticdem: error: {exc}", file=sys.stderr)
         return 2
@@ -265,6 +280,27 @@ def cmd_table1(args) -> int:
         write_json(args.json, payload)
         print(f"wrote {args.json}")
     return 0
+
+
+def cmd_converge(args) -> int:
+    from . import converge
+
+    return converge.cli(args)
+
+
+def cmd_dynamics(args) -> int:
+    from . import dynamics
+
+    return dynamics.cli(args)
+
+
+COMMANDS = {
+    "mesh": cmd_mesh,
+    "run": cmd_run,
+    "converge": cmd_converge,
+    "dynamics": cmd_dynamics,
+    "table1": cmd_table1,
+}
 
 
 if __name__ == "__main__":

@@ -439,9 +439,12 @@ def _shear_thickness(kind, area, inertia_s, inertia_t, thickness):
     return h
 
 
-def _mass_properties(asm: Assembly, density: float) -> tuple[np.ndarray, np.ndarray]:
-    rho = _positive("density", density)
-    n = asm.n_particles
+def cell_tetrahedra(asm: Assembly):
+    """Every cell as tetrahedra (generator, face mean, v_k, v_k+1).
+
+    Returns the owner cell of each tetrahedron, its three edge vectors from the
+    generator (p1 to the face mean, p2 and p3 to the edge's ends) and its volume.
+    """
     counts = np.diff(asm.face_ptr)
     nf = len(counts)
     face = np.repeat(np.arange(nf), counts)
@@ -449,19 +452,34 @@ def _mass_properties(asm: Assembly, density: float) -> tuple[np.ndarray, np.ndar
     nxt[asm.face_ptr[1:] - 1] = asm.face_ptr[:-1]
     xyz = asm.vertices[asm.face_vertices]
     mean = _sum_by(face, xyz, nf) / counts[:, None]
-    second = np.zeros((n, 3, 3))
-    for col in (0, 1):
+    cells, p1s, p2s, p3s = [], [], [], []
+    for col in (0, 1):  # a shared face bounds both of its cells
         cell = asm.face_cells[face, col]
         ok = cell >= 0
-        c = cell[ok]
-        origin = asm.positions[c]
-        p1 = mean[face[ok]] - origin
-        p2 = xyz[ok] - origin
-        p3 = asm.vertices[asm.face_vertices[nxt]][ok] - origin
-        vol = np.abs(np.einsum("ij,ij->i", p1, np.cross(p2, p3))) / 6.0
-        s = p1 + p2 + p3
-        outer = sum(np.einsum("ij,ik->ijk", p, p) for p in (p1, p2, p3, s))
-        np.add.at(second, c, (vol / 20.0)[:, None, None] * outer)
+        origin = asm.positions[cell[ok]]
+        cells.append(cell[ok])
+        p1s.append(mean[face[ok]] - origin)
+        p2s.append(xyz[ok] - origin)
+        p3s.append(asm.vertices[asm.face_vertices[nxt]][ok] - origin)
+    p1, p2, p3 = np.vstack(p1s), np.vstack(p2s), np.vstack(p3s)
+    vol = np.abs(np.einsum("ij,ij->i", p1, np.cross(p2, p3))) / 6.0
+    return np.concatenate(cells), p1, p2, p3, vol
+
+
+def cell_centroids(asm: Assembly) -> np.ndarray:
+    """(N, 3) centres of mass of the cells (the generators are not, in general)."""
+    cell, p1, p2, p3, vol = cell_tetrahedra(asm)
+    first = _sum_by(cell, vol[:, None] * (p1 + p2 + p3) / 4.0, asm.n_particles)
+    return asm.positions + first / np.bincount(cell, vol, asm.n_particles)[:, None]
+
+
+def _mass_properties(asm: Assembly, density: float) -> tuple[np.ndarray, np.ndarray]:
+    rho = _positive("density", density)
+    cell, p1, p2, p3, vol = cell_tetrahedra(asm)
+    s = p1 + p2 + p3
+    outer = sum(np.einsum("ij,ik->ijk", p, p) for p in (p1, p2, p3, s))
+    second = np.zeros((asm.n_particles, 3, 3))
+    np.add.at(second, cell, (vol / 20.0)[:, None, None] * outer)
     mass = rho * asm.volumes
     trace = np.trace(second, axis1=1, axis2=2)
     inertia = rho * (trace[:, None, None] * np.eye(3) - second)

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from staticdem.dynamics.inertia import cell_inertia, centroids, mass_matrix
+from staticdem.dynamics.inertia import cell_inertia, mass_matrix
 from staticdem.dynamics.integrate import LinearIntegrator, NonlinearIntegrator
 from staticdem.dynamics.rotations import matrix_to_rotvec, orthonormalise, rotvec_to_matrix
 from staticdem.dynamics.run import DynamicsSettings, build_problem, make_integrator
@@ -16,6 +16,7 @@ from staticdem.dynamics.timestep import omega_max, scaled_stiffness, stable_dt
 from staticdem.effects import EFFECTS, Options
 from staticdem.errors import SceneError
 from staticdem.geometry import block
+from staticdem.geometry import cell_centroids as centroids
 from staticdem.material import Material
 from staticdem.scene import load_scene, run
 

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from ..geometry import Assembly
+from ..geometry import Assembly, cell_centroids
 from .rotations import skew
 
 
@@ -56,35 +56,7 @@ class Inertia:
 def cell_inertia(asm: Assembly, density: float) -> Inertia:
     """Mass, centre of mass and inertia of every cell (``Assembly.mass_properties`` + c)."""
     mass, inertia = asm.mass_properties(density)
-    return Inertia(mass, centroids(asm) - asm.positions, inertia)
-
-
-def centroids(asm: Assembly) -> np.ndarray:
-    """(N, 3) centres of mass of the cells, from the fan of tetrahedra (G, face mean, edge)."""
-    n = asm.n_particles
-    counts = np.diff(asm.face_ptr)
-    nf = len(counts)
-    face = np.repeat(np.arange(nf), counts)
-    nxt = np.arange(asm.face_vertices.size) + 1
-    nxt[asm.face_ptr[1:] - 1] = asm.face_ptr[:-1]
-    xyz = asm.vertices[asm.face_vertices]
-    mean = np.column_stack([np.bincount(face, xyz[:, k], minlength=nf) for k in range(3)])
-    mean /= counts[:, None]
-    first = np.zeros((n, 3))
-    volume = np.zeros(n)
-    for col in (0, 1):
-        cell = asm.face_cells[face, col]
-        ok = cell >= 0
-        c = cell[ok]
-        origin = asm.positions[c]
-        p1 = mean[face[ok]] - origin
-        p2 = xyz[ok] - origin
-        p3 = asm.vertices[asm.face_vertices[nxt]][ok] - origin
-        vol = np.abs(np.einsum("ij,ij->i", p1, np.cross(p2, p3))) / 6.0
-        volume += np.bincount(c, vol, minlength=n)
-        for k in range(3):
-            first[:, k] += np.bincount(c, vol * (p1 + p2 + p3)[:, k] / 4.0, minlength=n)
-    return asm.positions + first / volume[:, None]
+    return Inertia(mass, cell_centroids(asm) - asm.positions, inertia)
 
 
 def mass_matrix(inertia: Inertia) -> sp.csr_matrix:

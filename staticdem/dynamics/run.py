@@ -29,6 +29,7 @@ from ..effects import Options
 from ..errors import SceneError, SolverError
 from ..geometry import Assembly
 from ..post import probe
+from ..scene import effect_options
 from ..supports import REGION_KEYS, Constraints, constraints, load_vector, select
 from .inertia import Inertia, cell_inertia
 from .integrate import LinearIntegrator, NonlinearIntegrator
@@ -205,25 +206,12 @@ class Problem:
     omega_max: float
 
 
-def scene_options(scene, held: Constraints) -> Options:
-    """The effect options of a scene, as the static run builds them."""
-    clamped = getattr(held, "clamped", None)
-    if clamped is None:  # a Constraints without the field: rotations all held
-        clamped = held.mask.reshape(-1, 6)[:, 3:].all(axis=1)
-    return Options(
-        locking_reduction=scene.options["locking_reduction"],
-        torsion=scene.options["torsion"],
-        lever=scene.options["lever"],
-        clamped=clamped if scene.options["boundary_volume"] else None,
-    )
-
-
 def build_problem(scene, settings: DynamicsSettings, assembly: Assembly | None = None) -> Problem:
     data = scene.data
     asm = assembly if assembly is not None else build_geometry(data["geometry"])
     held = constraints(asm, data.get("supports", []))
     f = load_vector(asm, data.get("loads", []), scene.material.density)
-    opts = scene_options(scene, held)
+    opts = effect_options(scene, held)
     K = stiffness(asm, scene.material, scene.effects, opts)
     inertia = cell_inertia(asm, scene.material.density)
     w = omega_max(K, inertia.blocks(), held.mask.reshape(-1, 6), settings.dt_bound)
@@ -475,7 +463,7 @@ def run_dynamics(
     def frame() -> None:
         frames.append((integ.t, integ.displacement(), integ.velocity()))
 
-    bar = Progress(total, progress, log)
+    bar = Progress(total, progress, log if progress is None else None)
     record()
     if write_frames:
         frame()
