@@ -34,15 +34,16 @@ ARGS = [
 ]  # fmt: skip
 
 
-def run(prefix: str, args: list[str]) -> int:
+def run(prefix: str, args: list[str], fem: bool = True, figures: bool = True) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", default=f"benchmarks/results/converge_{prefix}")
     parser.add_argument("--figures", type=Path, help="copy the PNGs here (e.g. docs/figures)")
     parser.add_argument("--no-fem", action="store_true", help="leave out the scikit-fem peer")
     known, extra = parser.parse_known_args()
-    fem = [] if known.no_fem else ["--fem", "morley", "rm", "--fem-solver", "spsolve", "splu-sym"]
-    code = converge([*args, *fem, "--out", known.out, *extra])
-    if code == 0 and known.figures:
+    peer = ["--fem", "morley", "rm", "--fem-solver", "spsolve", "splu-sym"]
+    peer = peer if fem and not known.no_fem else []
+    code = converge([*args, *peer, "--out", known.out, *extra])
+    if code == 0 and figures and known.figures:
         known.figures.mkdir(parents=True, exist_ok=True)
         for png in sorted(Path(known.out).glob("*.png")):
             shutil.copyfile(png, known.figures / f"{prefix}_{png.name}")
