@@ -13,7 +13,7 @@ import numpy as np
 
 from staticdem.builders import build_geometry
 from staticdem.io import write_json
-from staticdem.scene import _subsystems, effect_options, load_scene
+from staticdem.scene import assemble_subsystems, effect_options, load_scene
 from staticdem.supports import constraints, load_vector
 
 
@@ -23,7 +23,7 @@ def condition(scene_dict: dict) -> tuple[float, float]:
     asm = build_geometry(scene.data["geometry"])
     held = constraints(asm, scene.data["supports"])
     f = load_vector(asm, scene.data["loads"], 1.0)
-    systems, _ = _subsystems(asm, scene, effect_options(scene, held), f, held)
+    systems, _ = assemble_subsystems(asm, scene, effect_options(scene, held), f, held)
     ev = np.linalg.eigvalsh(systems[0].K.toarray())
     return float(ev[-1] / ev[0]), float(np.mean(asm.distances))
 

@@ -297,8 +297,8 @@ def run(
     probes = _probe_specs(data.get("probes", []))
     check_supports(asm, held)
     opts = effect_options(scene, held)
-    systems, idle = stage("assembly", _subsystems, asm, scene, opts, f, held)
-    sol, reports = stage("solve", _solve_subsystems, systems, scene.solver, asm, f.size, held)
+    systems, idle = stage("assembly", assemble_subsystems, asm, scene, opts, f, held)
+    sol, reports = stage("solve", solve_subsystems, systems, scene.solver, asm, f.size, held)
     simulated = describe(scene.effects, scene.dropped, systems, idle)
     for line in simulated:
         say(line)
@@ -324,7 +324,9 @@ def effect_options(scene: Scene, held: Constraints) -> Options:
     )
 
 
-def _subsystems(asm: Assembly, scene: Scene, opts: Options, f: np.ndarray, held: Constraints):
+def assemble_subsystems(
+    asm: Assembly, scene: Scene, opts: Options, f: np.ndarray, held: Constraints
+):
     """The loaded decoupled groups' free systems (one group of all 6 DOF types if not reducing)."""
     parts = [clean(s) for s in strains(asm, scene.material, scene.effects, opts)]
     groups = dof_groups([p.operator for p in parts]) if scene.solver.reduce else [tuple(range(6))]
@@ -332,7 +334,7 @@ def _subsystems(asm: Assembly, scene: Scene, opts: Options, f: np.ndarray, held:
     return build_subsystems(parts, f, held.mask, held.values, groups, matrix_free)
 
 
-def _solve_subsystems(
+def solve_subsystems(
     systems: list[Subsystem],
     settings: SolverSettings,
     asm: Assembly,

@@ -6,7 +6,7 @@ import numpy as np
 
 from staticdem.assembly import curvature_modes, rigid_modes
 from staticdem.builders import build_geometry
-from staticdem.scene import _subsystems, effect_options, load_scene
+from staticdem.scene import assemble_subsystems, effect_options, load_scene
 from staticdem.solve import LinearSolver, SolverSettings
 from staticdem.supports import constraints, load_vector
 
@@ -30,7 +30,7 @@ def bending_system(nu: float, value: float = 1.0):
     asm = build_geometry(GEOMETRY)
     held = constraints(asm, scene.data["supports"])
     f = load_vector(asm, scene.data["loads"], 1.0)
-    systems, _ = _subsystems(asm, scene, effect_options(scene, held), f, held)
+    systems, _ = assemble_subsystems(asm, scene, effect_options(scene, held), f, held)
     modes = np.hstack([rigid_modes(asm.positions), curvature_modes(asm.positions)])
     return systems[0], modes[systems[0].dofs]
 

@@ -217,7 +217,9 @@ def test_amg_that_cannot_reach_tol_falls_back_to_direct_with_a_warning():
     held = constraints(asm, plate_scene()["supports"])
     f = load_vector(asm, plate_scene()["loads"], 1.0)
     k = stiffness(asm, Material(1.0e7, 0.3), tuple(EFFECTS), Options(clamped=held.clamped))
-    with pytest.warns(UserWarning, match=r"solver\.amg: CG did not reach solver\.tol = 1e-12 in 1 iterations"):
+    with pytest.warns(
+        UserWarning, match=r"solver\.amg: CG did not reach solver\.tol = 1e-12 in 1 iterations"
+    ):
         sol = solve(k, f, held, SolverSettings("amg", 1e-12, 1), asm.positions)
     assert sol.method == "direct (amg fallback)"
     assert sol.residual <= max(1e-12, sol.residual_floor)
@@ -303,9 +305,7 @@ def test_energy_balance_with_zero_prescribed_values():
         ],
         1.0,
     )
-    k = stiffness(
-        asm, Material(1.0e7, 0.45), tuple(EFFECTS), Options(clamped=held.clamped)
-    )
+    k = stiffness(asm, Material(1.0e7, 0.45), tuple(EFFECTS), Options(clamped=held.clamped))
     sol = solve(k, f, held, SolverSettings("direct", 1e-12), asm.positions)
     internal = 0.5 * sol.u @ (k @ sol.u)
     external = 0.5 * f @ sol.u
