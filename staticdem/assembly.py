@@ -21,7 +21,7 @@ def strains(
     """The linearised strain operator of each named effect."""
     out = []
     for name in effects:
-        if name not in EFFECTS:
+        if not isinstance(name, str) or name not in EFFECTS:
             raise SceneError(f"effects: unknown effect {name!r}; choose from {sorted(EFFECTS)}")
         out.append(EFFECTS[name].strain(asm, material, options))
     return out

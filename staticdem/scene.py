@@ -237,7 +237,7 @@ def load_scene(source: str | Path | dict) -> Scene:
             f'effects.include: expected "all" or a non-empty list of {ALL_EFFECTS}, got {include!r}'
         )
     for name_ in include:
-        if name_ not in EFFECTS:
+        if not isinstance(name_, str) or name_ not in EFFECTS:
             close = suggest(str(name_), list(ALL_EFFECTS))
             hint = f"; did you mean {close[0]!r}?" if close else ""
             raise SceneError(f"effects.include: unknown effect {name_!r}{hint}")

@@ -163,7 +163,7 @@ def constraints(asm: Assembly, supports: list, path: str = "supports") -> Constr
         if not isinstance(spec, dict):
             raise SceneError(f"{p}: expected a table, got {spec!r}")
         kind = spec.get("kind", "clamped")
-        if kind not in SUPPORT_KINDS:
+        if not isinstance(kind, str) or kind not in SUPPORT_KINDS:
             raise SceneError(f"{p}.kind: expected one of {tuple(SUPPORT_KINDS)}, got {kind!r}")
         sel = select(asm, {r: spec[r] for r in REGION_KEYS if r in spec}, p)
         if kind == "prescribed":
@@ -219,7 +219,7 @@ def load_vector(asm: Assembly, loads: list, density: float, path: str = "loads")
         if not isinstance(spec, dict):
             raise SceneError(f"{p}: expected a table, got {spec!r}")
         kind = spec.get("type")
-        if kind not in LOAD_KEYS:
+        if not isinstance(kind, str) or kind not in LOAD_KEYS:
             raise SceneError(f"{p}.type: expected one of {tuple(LOAD_KEYS)}, got {kind!r}")
         allowed = {"type", *LOAD_KEYS[kind]} | (set(REGION_KEYS) if kind in TAKES_REGION else set())
         allowed |= {"side"} if kind == "traction" else set()

@@ -285,3 +285,17 @@ def test_small_scene_runs_and_effects_are_deduplicated():
 
 def test_scene_errors_are_staticdem_errors():
     assert issubclass(SceneError, StaticDemError) and issubclass(SceneError, ValueError)
+
+
+@pytest.mark.parametrize(
+    "change",
+    [
+        lambda s: s["supports"][0].update(kind=[]),
+        lambda s: s["loads"][0].update(type={}),
+        lambda s: s["effects"].update(include=[["bending"]]),
+    ],
+)
+def test_unhashable_names_are_scene_errors_not_type_errors(change):
+    # found by tests/hard/test_scene_fuzz.py: `kind = []` once raised TypeError
+    with pytest.raises(SceneError):
+        run(load_scene(mutated(change)))
