@@ -48,8 +48,3 @@ class Material:
     def Kv(self) -> float:
         """Kv = E nu / ((1 + nu)(1 - 2 nu)) = lambda (eq. 17)."""
         return self.E * self.nu / ((1.0 + self.nu) * (1.0 - 2.0 * self.nu))
-
-    @property
-    def bending_rigidity_factor(self) -> float:
-        """E / (12 (1 - nu^2)): the plate's D divided by h^3 (eq. 46)."""
-        return self.E / (12.0 * (1.0 - self.nu**2))

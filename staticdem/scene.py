@@ -23,6 +23,7 @@ from . import analytic
 from .assembly import DOF_NAMES, curvature_modes, rigid_modes, strains
 from .builders import build_geometry
 from .effects import EFFECTS, Options
+from .effects.base import LEVER_CHOICES, TORSION_CHOICES
 from .errors import SceneError
 from .geometry import Assembly
 from .material import Material
@@ -248,8 +249,8 @@ def load_scene(source: str | Path | dict) -> Scene:
         "boundary_volume": _bool(eff, "boundary_volume", True),
     }
     for key, choices in (
-        ("torsion", ("auto", "thickness", "polar")),
-        ("lever", ("midpoint", "centroid")),
+        ("torsion", TORSION_CHOICES),
+        ("lever", LEVER_CHOICES),
     ):
         if options[key] not in choices:
             raise SceneError(f"effects.{key}: expected one of {choices}, got {options[key]!r}")

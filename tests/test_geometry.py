@@ -522,3 +522,17 @@ def test_clustered_pair_in_large_domain_is_a_one_line_error():
         assert "\n" not in str(exc)
     else:  # the tessellation might retry with wider mirror bands instead
         np.testing.assert_allclose(asm.volumes.sum(), 1e4 * H, rtol=1e-12)
+
+
+def test_free_volume_is_the_free_faces_pyramids():
+    """V^F = V - V^C (eq. 6) equals the pyramids from each generator to its free faces."""
+    from staticdem import seeds as sd
+    from staticdem.geometry import plate as build_plate
+
+    pts = sd.jitter(sd.lattice([0, 0], [4, 4], 0.5), 0.5, 0.25, seed=7)
+    asm = build_plate(pts, [[0, 0], [4, 0], [4, 4], [0, 4]], 0.2)
+    height = np.einsum(
+        "ij,ij->i", asm.free_centroids - asm.positions[asm.free_cells], asm.free_normals
+    )
+    pyramids = np.bincount(asm.free_cells, asm.free_areas * height / 3.0, asm.n_particles)
+    np.testing.assert_allclose(asm.free_volumes, pyramids, rtol=1e-10, atol=1e-14)
