@@ -2,9 +2,12 @@
 
 from .errors import GeometryError, SceneError, SingularSystemError, SolverError, StaticDemError
 from .geometry import Assembly, beam, block, plate
+from .scene import Result, Scene, load_scene, run
 
 __all__ = [
     "Assembly",
+    "Result",
+    "Scene",
     "GeometryError",
     "SceneError",
     "SingularSystemError",
@@ -12,6 +15,8 @@ __all__ = [
     "StaticDemError",
     "beam",
     "block",
+    "load_scene",
     "plate",
+    "run",
 ]
 __version__ = "0.1.0"

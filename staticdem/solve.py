@@ -7,6 +7,7 @@ rigidly makes K singular, and the error names those motions.
 
 from __future__ import annotations
 
+import copy
 import time
 import warnings
 from dataclasses import dataclass
@@ -234,8 +235,7 @@ class LinearSolver:
         """The same solver for a new K of the same pattern, reusing an AMG hierarchy."""
         if self._ml is None:
             return LinearSolver(K, self.settings, self.near_null, self.dofs, self.hint)
-        other = object.__new__(LinearSolver)
-        other.__dict__.update(self.__dict__)
+        other = copy.copy(self)
         other.K = K.tocsr()
         other._check_diagonal()
         other._a = other._scaled(other.K)  # the old scaling and hierarchy precondition the new K
