@@ -6,9 +6,9 @@ from .scene import Result, Scene, load_scene, run
 
 __all__ = [
     "Assembly",
+    "GeometryError",
     "Result",
     "Scene",
-    "GeometryError",
     "SceneError",
     "SingularSystemError",
     "SolverError",
