@@ -36,7 +36,7 @@ say "mpirun: $(command -v mpirun)"
 # PETSC_DIR: the x86_64-linux-gnu-real (or <arch>-real) folder of the Debian package
 PETSC_DIR=""
 for pkg in $(dpkg-query -W -f='${Package}\n' 'libpetsc-real3*-dev' 2>/dev/null); do
-    PETSC_DIR=$(dpkg -L "$pkg" | grep -E '/petsc/[0-9.]+/[a-z0-9_]+-linux-gnu-real$' | head -n1 || true)
+    PETSC_DIR=$(dpkg -L "$pkg" | grep -E '/[a-z0-9_]+-linux-gnu-real$' | head -n1 || true)
     [ -n "$PETSC_DIR" ] && break
 done
 [ -n "$PETSC_DIR" ] && [ -d "$PETSC_DIR/include" ] || die "cannot find the Debian PETSc folder (PETSC_DIR)"

@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import StaticDemError
+from .solve import SOLVERS
 
 DEFAULT_PLATE = {
     "kind": "plate",
@@ -91,7 +92,7 @@ def _parser() -> argparse.ArgumentParser:
     )
     r.add_argument("scene", help="scene TOML file")
     r.add_argument("--out", required=True, type=Path, help="output folder")
-    r.add_argument("--solver", choices=("direct", "amg"), help="override [solver].method")
+    r.add_argument("--solver", choices=SOLVERS, help="override [solver].method")
     r.add_argument("--quiet", action="store_true")
 
     from . import dynamics
@@ -210,6 +211,11 @@ def cmd_run(args) -> int:
             scene, solver=dataclasses.replace(scene.solver, method=args.solver)
         )
     result = run(scene, say)
+    if scene.solver.method == "petsc":
+        from .petsc_backend import is_root
+
+        if not is_root():  # under MPI every rank holds the answer; rank 0 writes it
+            return 0
     args.out.mkdir(parents=True, exist_ok=True)
     say("writing outputs")
     summary = result.summary()

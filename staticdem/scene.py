@@ -91,7 +91,7 @@ SCHEMA: dict[str, Any] = {
             **_REGION,
         }
     ],
-    "solver": {"method": None, "tol": None, "maxiter": None, "reduce": None},
+    "solver": {"method": None, "tol": None, "maxiter": None, "reduce": None, "options": None},
     "probes": [{"name": None, "point": None, "method": None, "radius": None}],
     "reference": {"type": None, "center": None, "radius": None, "pressure": None},
     # read by staticdem.dynamics (docs/dynamics.md); the static run ignores it
@@ -260,6 +260,7 @@ def load_scene(source: str | Path | dict) -> Scene:
         sol.get("tol", 1e-8),
         sol.get("maxiter", 2000),
         sol.get("reduce", True),
+        sol.get("options"),
     )
     return Scene(data, material, tuple(dict.fromkeys(include)), options, solver, name, dropped)
 
@@ -369,6 +370,7 @@ def solve_subsystems(
                 "residual": rep.residual,
                 "iterations": rep.iterations,
                 "convergence_factor": rep.convergence_factor,
+                "reason": rep.reason,
                 "strain_rows": system.rows_kept,
                 "strain_rows_total": system.rows_total,
             }

@@ -22,7 +22,7 @@ from .errors import SceneError, SingularSystemError, SolverError
 from .geometry import Assembly
 from .supports import Constraints
 
-SOLVERS = ("direct", "amg", "matrix_free")
+SOLVERS = ("direct", "amg", "matrix_free", "petsc")
 REFINEMENT_STEPS = 5
 MOTION_NAMES = (
     "translation x",
@@ -42,6 +42,7 @@ class SolverSettings:
     tol: float = 1e-8
     maxiter: int = 2000
     reduce: bool = True
+    options: dict | None = None  # PETSc options (solver = "petsc"), e.g. {"ksp_type": "cg"}
 
     def __post_init__(self) -> None:
         if self.method not in SOLVERS:
@@ -56,6 +57,10 @@ class SolverSettings:
             raise SceneError(f"solver.maxiter: must be a positive integer, got {self.maxiter!r}")
         if not isinstance(self.reduce, bool):
             raise SceneError(f"solver.reduce: expected true or false, got {self.reduce!r}")
+        if self.options is not None and not isinstance(self.options, dict):
+            raise SceneError(
+                f"solver.options: expected a table of PETSc options, got {self.options!r}"
+            )
 
 
 @dataclass(frozen=True)
@@ -182,6 +187,7 @@ class SolveReport:
     residual_floor: float
     iterations: int
     convergence_factor: float | None = None
+    reason: str | None = None  # PETSc's KSP converged reason
 
 
 class LinearSolver:
@@ -213,10 +219,17 @@ class LinearSolver:
         # modes that vanish on these DOFs (a rotation about z on the bending DOFs) carry nothing
         self.near_null = near_null[:, np.linalg.norm(near_null, axis=0) > 0]
         self._check_diagonal()
-        self._lu = self._ml = None
+        self._lu = self._ml = self._petsc = None
+        self.reason: str | None = None
         self.method = settings.method
         if settings.method == "direct":
             self._lu = _factorise(self.K)
+        elif settings.method == "petsc":
+            from .petsc_backend import PetscSolver
+
+            self._petsc = PetscSolver(
+                self.K, self.near_null, self.dofs, settings.tol, settings.maxiter, settings.options
+            )
         elif settings.method == "matrix_free":
             if sp.issparse(self.K):
                 raise SolverError(
@@ -270,6 +283,8 @@ class LinearSolver:
         iters, factor = 1, None
         if self._lu is not None:
             x = _refine(self.K, self._lu, b, self.settings.tol)
+        elif self._petsc is not None:
+            x, iters, self.reason = self._petsc.solve(b)
         elif self.method == "matrix_free":
             x, iters, factor = self._jacobi_cg(b)
         else:
@@ -353,7 +368,7 @@ class LinearSolver:
                 f"solver.{self.method}: relative residual {residual:.3g} is above solver.tol = "
                 f"{self.settings.tol:g} (and above the rounding floor {floor:.2g})"
             )
-        return SolveReport(self.method, residual, floor, iters, factor)
+        return SolveReport(self.method, residual, floor, iters, factor, self.reason)
 
 
 def residual_floor(kff: sp.csr_matrix, x: np.ndarray, norm_b: float) -> float:

@@ -1,0 +1,144 @@
+"""The optional PETSc backend: serial against scipy, 2 MPI ranks against serial, divergence.
+
+Skipped, with the reason, where petsc4py (the extra staticdem[petsc]) is not installed;
+the 2-rank test also needs mpirun. scripts/install_petsc.sh installs both on Debian.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import scipy.sparse.linalg as spl
+
+REPO = Path(__file__).resolve().parents[1]
+
+pytest.importorskip(
+    "petsc4py",
+    reason="petsc4py is not installed: the PETSc backend is the optional extra staticdem[petsc] "
+    "(scripts/install_petsc.sh)",
+)
+
+from staticdem.errors import SolverError  # noqa: E402
+from staticdem.petsc_backend import PetscSolver, block_layout, ownership, solve_petsc  # noqa: E402
+
+TIGHT = 1e-11  # the comparisons' tolerance: the answers then agree far below 1e-8
+
+
+def plate_system(spacing: float = 1.0, lloyd: int = 2):
+    """The bending subsystem of the clamped circular plate case, coarsened.
+
+    Returns (K, rhs, near_null, dofs): K of the free bending DOFs (uz, rx, ry).
+    """
+    from staticdem.assembly import curvature_modes, rigid_modes
+    from staticdem.builders import build_geometry
+    from staticdem.scene import assemble_subsystems, effect_options, load_scene
+    from staticdem.supports import constraints, load_vector
+
+    data = copy.deepcopy(load_scene(REPO / "cases" / "clamped_circular_plate.toml").data)
+    data["geometry"]["seeds"].update(spacing=spacing, lloyd=lloyd)
+    scene = load_scene(data)
+    asm = build_geometry(data["geometry"])
+    held = constraints(asm, data["supports"])
+    f = load_vector(asm, data["loads"], scene.material.density)
+    systems, _ = assemble_subsystems(asm, scene, effect_options(scene, held), f, held)
+    (system,) = systems
+    modes = np.hstack([rigid_modes(asm.positions), curvature_modes(asm.positions)])
+    return system.K, system.rhs, modes[system.dofs], system.dofs
+
+
+@pytest.fixture(scope="module")
+def plate():
+    return plate_system()
+
+
+def test_block_layout_pads_whole_particles():
+    # particle 0: uz, rx free; particle 2: uz, rx, ry free (bending types 2, 3, 4)
+    dofs = np.array([2, 3, 14, 15, 16])
+    lay = block_layout(dofs, dofs.size)
+    assert lay.block_size == 3 and lay.n_particles == 2 and lay.size == 6
+    assert lay.pos.tolist() == [0, 1, 3, 4, 5]
+    assert lay.held.tolist() == [2]
+    assert [ownership(5, 2, r) for r in range(2)] == [(0, 2), (2, 5)]
+
+
+def test_serial_matches_spsolve(plate):
+    K, rhs, modes, dofs = plate
+    x, its, reason = solve_petsc(K, rhs, modes, tol=TIGHT, dofs=dofs)
+    ref = spl.spsolve(K.tocsc(), rhs)
+    assert reason.startswith("CONVERGED"), reason
+    assert 0 < its < 200
+    assert np.linalg.norm(x - ref) <= 1e-8 * np.linalg.norm(ref)
+
+
+def test_options_pass_through(plate):
+    K, rhs, modes, dofs = plate
+    solver = PetscSolver(
+        K, modes, dofs, tol=1e-8, options={"-pc_gamg_threshold": 0.01, "ksp_max_it": 500}
+    )
+    try:
+        assert solver.ksp_type == "cg+gamg"
+        assert solver.mat.getBlockSize() == 3
+        assert solver.n_modes == 6  # 3 rigid + 3 curvature modes reach the bending DOFs
+        assert solver.ksp.getTolerances()[3] == 500
+        x, _, _ = solver.solve(rhs)
+    finally:
+        solver.destroy()
+    # the options were taken out again: a later solver has its own maxiter
+    again = PetscSolver(K, modes, dofs, tol=1e-8, maxiter=2000)
+    try:
+        assert again.ksp.getTolerances()[3] == 2000
+    finally:
+        again.destroy()
+    assert np.linalg.norm(K @ x - rhs) <= 1e-7 * np.linalg.norm(rhs)
+
+
+def test_divergence_is_a_solver_error(plate):
+    K, rhs, modes, dofs = plate
+    with pytest.raises(SolverError, match=r"DIVERGED_(MAX_IT|ITS) after 1 iterations"):
+        solve_petsc(K, rhs, modes, tol=1e-14, dofs=dofs, maxiter=1)
+
+
+_TWO_RANKS = """
+import sys, json, numpy as np
+sys.path.insert(0, {repo!r})
+from tests.test_petsc import plate_system
+from staticdem.petsc_backend import solve_petsc, is_root, comm_world
+K, rhs, modes, dofs = plate_system()
+x, its, reason = solve_petsc(K, rhs, modes, tol={tol!r}, dofs=dofs)
+if is_root():
+    np.save({out!r}, x)
+    print("RESULT", json.dumps({{"size": comm_world().getSize(), "its": its, "reason": reason}}))
+"""
+
+
+@pytest.mark.skipif(shutil.which("mpirun") is None, reason="mpirun is not on PATH (OpenMPI)")
+def test_two_ranks_match_serial(plate, tmp_path):
+    K, rhs, modes, dofs = plate
+    serial, _, _ = solve_petsc(K, rhs, modes, tol=TIGHT, dofs=dofs)
+    out = tmp_path / "x.npy"
+    code = _TWO_RANKS.format(repo=str(REPO), tol=TIGHT, out=str(out))
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("OMPI_", "PMIX_"))}
+    proc = subprocess.run(
+        ["mpirun", "--allow-run-as-root", "--oversubscribe", "-n", "2", sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        cwd=tmp_path,
+        env=env,
+    )
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    lines = [ln for ln in proc.stdout.splitlines() if ln.startswith("RESULT")]
+    assert len(lines) == 1, proc.stdout  # rank 0 alone reports
+    info = json.loads(lines[0].split(" ", 1)[1])
+    assert info["size"] == 2 and info["reason"].startswith("CONVERGED"), info
+    assert [p.name for p in tmp_path.iterdir()] == ["x.npy"]  # rank 0 alone writes
+    x = np.load(out)
+    assert np.linalg.norm(x - serial) <= 1e-8 * np.linalg.norm(serial)
