@@ -140,6 +140,18 @@ def _side(asm: Assembly, side, path: str) -> np.ndarray:
     return mask
 
 
+def tables(items, path: str):
+    """(key path, table) for each table of a ``[[path]]`` array, refusing anything else."""
+    if not isinstance(items, list):
+        raise SceneError(
+            f"{path}: expected a list of tables ([[{path}]]), got {type(items).__name__}"
+        )
+    for k, spec in enumerate(items):
+        if not isinstance(spec, dict):
+            raise SceneError(f"{path}[{k}]: expected a table, got {spec!r}")
+        yield f"{path}[{k}]", spec
+
+
 def constraints(asm: Assembly, supports: list, path: str = "supports") -> Constraints:
     """Build the held-DOF mask and values from a list of support tables.
 
@@ -154,14 +166,7 @@ def constraints(asm: Assembly, supports: list, path: str = "supports") -> Constr
     mask = np.zeros((n, 6), bool)
     values = np.zeros((n, 6))
     clamped = np.zeros(n, bool)
-    if not isinstance(supports, list):
-        raise SceneError(
-            f"{path}: expected a list of tables ([[supports]]), got {type(supports).__name__}"
-        )
-    for k, spec in enumerate(supports):
-        p = f"{path}[{k}]"
-        if not isinstance(spec, dict):
-            raise SceneError(f"{p}: expected a table, got {spec!r}")
+    for p, spec in tables(supports, path):
         kind = spec.get("kind", "clamped")
         if not isinstance(kind, str) or kind not in SUPPORT_KINDS:
             raise SceneError(f"{p}.kind: expected one of {tuple(SUPPORT_KINDS)}, got {kind!r}")
@@ -210,14 +215,7 @@ def load_vector(asm: Assembly, loads: list, density: float, path: str = "loads")
     read is refused rather than ignored.
     """
     f = np.zeros((asm.n_particles, 6))
-    if not isinstance(loads, list):
-        raise SceneError(
-            f"{path}: expected a list of tables ([[loads]]), got {type(loads).__name__}"
-        )
-    for k, spec in enumerate(loads):
-        p = f"{path}[{k}]"
-        if not isinstance(spec, dict):
-            raise SceneError(f"{p}: expected a table, got {spec!r}")
+    for p, spec in tables(loads, path):
         kind = spec.get("type")
         if not isinstance(kind, str) or kind not in LOAD_KEYS:
             raise SceneError(f"{p}.type: expected one of {tuple(LOAD_KEYS)}, got {kind!r}")
