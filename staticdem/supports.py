@@ -142,7 +142,7 @@ def _side(asm: Assembly, side, path: str) -> np.ndarray:
 
 def tables(items, path: str):
     """(key path, table) for each table of a ``[[path]]`` array, refusing anything else."""
-    if not isinstance(items, list):
+    if not isinstance(items, list | tuple):
         raise SceneError(
             f"{path}: expected a list of tables ([[{path}]]), got {type(items).__name__}"
         )

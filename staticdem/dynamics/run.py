@@ -30,7 +30,7 @@ from ..errors import SceneError, SolverError
 from ..geometry import Assembly
 from ..post import probe
 from ..scene import effect_options
-from ..supports import REGION_KEYS, Constraints, constraints, load_vector, select
+from ..supports import REGION_KEYS, Constraints, constraints, load_vector, select, tables
 from .inertia import Inertia, cell_inertia
 from .integrate import LinearIntegrator, NonlinearIntegrator
 from .timestep import BOUNDS, omega_max, stable_dt
@@ -218,13 +218,10 @@ def build_problem(scene, settings: DynamicsSettings, assembly: Assembly | None =
     return Problem(asm, held, f, opts, inertia, K, w)
 
 
-def initial_velocity(asm: Assembly, tables) -> np.ndarray:
+def initial_velocity(asm: Assembly, specs) -> np.ndarray:
     """(N, 6) generator velocities and angular velocities from [[dynamics.initial_velocity]]."""
     v = np.zeros((asm.n_particles, 6))
-    for k, spec in enumerate(tables):
-        path = f"dynamics.initial_velocity[{k}]"
-        if not isinstance(spec, dict):
-            raise SceneError(f"{path}: expected a table, got {spec!r}")
+    for path, spec in tables(specs, "dynamics.initial_velocity"):
         region = {r: spec[r] for r in REGION_KEYS if r in spec}
         sel = select(asm, region, path) if region else np.ones(asm.n_particles, bool)
         for key, cols in (("velocity", slice(0, 3)), ("angular_velocity", slice(3, 6))):
