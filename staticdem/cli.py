@@ -41,7 +41,8 @@ def _log(quiet: bool):
     return say
 
 
-def _positive_float(text: str) -> float:
+def positive_float(text: str) -> float:
+    """An argparse type: a finite number > 0."""
     try:
         value = float(text)
     except ValueError:
@@ -68,20 +69,20 @@ def _parser() -> argparse.ArgumentParser:
     m.add_argument("--kind", choices=("plate", "block"), default="plate")
     m.add_argument(
         "--size",
-        type=_positive_float,
+        type=positive_float,
         nargs="+",
         metavar="L",
         help="side lengths (2 for a plate, 3 for a block)",
     )
-    m.add_argument("--thickness", type=_positive_float, help="plate thickness h")
-    m.add_argument("--spacing", type=_positive_float, help="mean seed spacing")
+    m.add_argument("--thickness", type=positive_float, help="plate thickness h")
+    m.add_argument("--spacing", type=positive_float, help="mean seed spacing")
     m.add_argument("--method", choices=("lattice", "jittered", "poisson"))
     m.add_argument("--jitter", type=float, help="jitter amplitude, as a fraction of the spacing")
     m.add_argument("--lloyd", type=int, help="Lloyd iterations (plates)")
     m.add_argument("--seed", type=int, help="random seed")
     m.add_argument(
         "--ring",
-        type=_positive_float,
+        type=positive_float,
         metavar="R",
         help="conforming rings of seeds on r = R (plates)",
     )
@@ -291,7 +292,14 @@ def cmd_table1(args) -> int:
 def cmd_converge(args) -> int:
     from . import converge
 
-    return converge.cli(args)
+    try:
+        return converge.cli(args)
+    except KeyboardInterrupt:
+        print(
+            "staticdem: interrupted; finished runs are recorded, rerun the same command to resume",
+            file=sys.stderr,
+        )
+        return 130
 
 
 def cmd_dynamics(args) -> int:

@@ -68,6 +68,7 @@ from typing import Any
 
 import numpy as np
 
+from .cli import positive_float
 from .errors import SceneError, StaticDemError
 
 MESH_TYPES: dict[str, dict[str, Any]] = {
@@ -1251,16 +1252,6 @@ def write_report(
 # ---------------------------------------------------------------- command line
 
 
-def _positive(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not (math.isfinite(value) and value > 0):
-        raise argparse.ArgumentTypeError(f"must be > 0, got {text!r}")
-    return value
-
-
 def _pair(text: str) -> tuple[float, float]:
     try:
         nu, h = text.split(":")
@@ -1292,12 +1283,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
     )
     ref.add_argument(
         "--coarsest",
-        type=_positive,
+        type=positive_float,
         help="coarsest spacing (default: twice the scene's; 1.0 m for Table 1)",
     )
-    ref.add_argument("--ratio", type=_positive, default=2.0, help="spacing ratio between levels")
     ref.add_argument(
-        "--spacings", type=_positive, nargs="+", metavar="S", help="explicit spacings instead"
+        "--ratio", type=positive_float, default=2.0, help="spacing ratio between levels"
+    )
+    ref.add_argument(
+        "--spacings", type=positive_float, nargs="+", metavar="S", help="explicit spacings instead"
     )
     axes = parser.add_argument_group("mesh and solver axes")
     axes.add_argument(
@@ -1336,20 +1329,20 @@ def add_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
     )
     fem.add_argument(
         "--fem-kappa",
-        type=_positive,
+        type=positive_float,
         default=KAPPA_EQ44,
         help="shear factor of the RM peer (default 2/3, which eq. 44 implies)",
     )
     run = parser.add_argument_group("running")
     run.add_argument(
         "--budget",
-        type=_positive,
+        type=positive_float,
         default=DEFAULT_BUDGET,
         help=f"skip runs predicted to take longer (s, default {DEFAULT_BUDGET:g})",
     )
     run.add_argument(
         "--max-memory",
-        type=_positive,
+        type=positive_float,
         metavar="GIB",
         help="skip runs predicted to need more memory (default: 80 %% of RAM)",
     )
@@ -1458,21 +1451,9 @@ def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     if argv[:1] == ["--worker"]:
         return _worker_main()
-    parser = add_arguments(
-        argparse.ArgumentParser(prog="staticdem converge", description=__doc__.splitlines()[0])
-    )
-    args = parser.parse_args(argv)
-    try:
-        return cli(args)
-    except StaticDemError as exc:
-        print(f"staticdem: error: {exc}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print(
-            "staticdem: interrupted; finished runs are recorded, rerun the same command to resume",
-            file=sys.stderr,
-        )
-        return 130
+    from .cli import main as staticdem_main
+
+    return staticdem_main(["converge", *argv])
 
 
 if __name__ == "__main__":
