@@ -171,33 +171,27 @@ def bench_energy_plate() -> dict:
 # ---------------------------------------------------------------- waves
 
 
+def wave_run(label: str, n: int, sigmas: tuple[float, float], **kwargs) -> dict:
+    """P and S speed errors at two pulse widths, and their extrapolation to long waves."""
+    t0 = time.perf_counter()
+    err = wave_errors(n, sigmas, **kwargs)
+    row = {
+        "n_particles": n**3,
+        "errors": {f"{k}_sigma_{s:g}": v for (s, k), v in err.items()},
+        "richardson": {k: richardson(err, *sigmas, k) for k in "PS"},
+        "seconds": time.perf_counter() - t0,
+    }
+    say(f"waves {label}: {row['errors']}, extrapolated {row['richardson']}")
+    return row
+
+
 def bench_waves() -> dict:
-    out = {}
-    t0 = time.perf_counter()
-    err = wave_errors(36, (3.0, 4.0), mode="linear")
-    out["lattice_36"] = {
-        "n_particles": 36**3,
-        "errors": {f"{k}_sigma_{s:g}": v for (s, k), v in err.items()},
-        "richardson": {k: richardson(err, 3.0, 4.0, k) for k in "PS"},
-        "seconds": time.perf_counter() - t0,
+    return {
+        "lattice_36": wave_run("36^3 lattice", 36, (3.0, 4.0), mode="linear"),
+        "jittered_24_nonlinear": wave_run(
+            "24^3 jittered (nonlinear)", 24, (1.5, 2.0), mode="nonlinear", jitter=0.25
+        ),
     }
-    say(
-        f"waves 36^3 lattice: {out['lattice_36']['errors']}, "
-        f"extrapolated {out['lattice_36']['richardson']}"
-    )
-    t0 = time.perf_counter()
-    err = wave_errors(24, (1.5, 2.0), mode="nonlinear", jitter=0.25)
-    out["jittered_24_nonlinear"] = {
-        "n_particles": 24**3,
-        "errors": {f"{k}_sigma_{s:g}": v for (s, k), v in err.items()},
-        "richardson": {k: richardson(err, 1.5, 2.0, k) for k in "PS"},
-        "seconds": time.perf_counter() - t0,
-    }
-    say(
-        f"waves 24^3 jittered (nonlinear): {out['jittered_24_nonlinear']['errors']}, "
-        f"extrapolated {out['jittered_24_nonlinear']['richardson']}"
-    )
-    return out
 
 
 # ---------------------------------------------------------------- frequency
