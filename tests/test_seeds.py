@@ -199,3 +199,20 @@ def test_lloyd_zero_iterations_and_bad_count():
     np.testing.assert_array_equal(sd.lloyd(pts, SQUARE, 0), pts)
     with pytest.raises(GeometryError, match="iterations"):
         sd.lloyd(pts, SQUARE, -1)
+
+
+def test_negative_seed_is_a_geometry_error_naming_the_seed():
+    # found by tests/hard/test_scene_fuzz.py: seed = -1 reached numpy as a ValueError
+    from staticdem.builders import build_geometry
+    from staticdem.errors import GeometryError, SceneError
+
+    with pytest.raises(GeometryError, match="seed must be a non-negative integer"):
+        sd.jitter([[0.5, 0.5]], 1.0, 0.1, seed=-1)
+    spec = {
+        "kind": "plate",
+        "size": [3, 3],
+        "thickness": 0.1,
+        "seeds": {"spacing": 0.5, "seed": -1},
+    }
+    with pytest.raises(SceneError, match=r"^geometry.*seed must be a non-negative integer"):
+        build_geometry(spec)
