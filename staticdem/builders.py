@@ -24,9 +24,9 @@ KIND_KEYS = {
 }
 #: The [geometry.seeds] keys each kind reads.
 SEED_KEYS = {
-    "plate": ("method", "spacing", "jitter", "seed", "lloyd", "rings", "rows"),
+    "plate": ("method", "spacing", "jitter", "seed", "rng", "lloyd", "rings", "rows"),
     "beam": ("method", "spacing", "jitter", "seed"),
-    "block": ("method", "spacing", "jitter", "seed"),
+    "block": ("method", "spacing", "jitter", "seed", "rng"),
 }
 
 
@@ -86,6 +86,23 @@ def plate_outline(spec: dict, path: str = "geometry") -> np.ndarray:
     return np.array([[lo[0], lo[1]], [hi[0], lo[1]], [hi[0], hi[1]], [lo[0], hi[1]]])
 
 
+def seed_rng(spec: dict, path: str = "geometry.seeds") -> str:
+    """``rng``: "stream" (numpy's generator over the whole lattice) or "counter" (a hash)."""
+    rng = _get(spec, "rng", path, kind=str, default="stream")
+    if rng not in sd.RNG_CHOICES:
+        raise SceneError(f"{path}.rng: expected one of {sd.RNG_CHOICES}, got {rng!r}")
+    return rng
+
+
+def jittered_lattice(lo, hi, spacing: float, amplitude: float, seed: int, rng: str) -> np.ndarray:
+    """The lattice of the box, jittered by the stream or by the counter-based hash."""
+    fill = sd.lattice(lo, hi, spacing)
+    step = sd.lattice_spacing(lo, hi, spacing)
+    if rng == "counter":
+        return sd.jitter_counter(fill, np.arange(len(fill)), step, amplitude, seed)
+    return sd.jitter(fill, step, amplitude, seed=seed)
+
+
 def plate_seeds(spec: dict, polygon: np.ndarray, path: str = "geometry.seeds") -> np.ndarray:
     """2D seeds for a plate: fill (lattice, jittered or Poisson), conforming rows, Lloyd."""
     method = _get(spec, "method", path, kind=str, default="jittered")
@@ -93,15 +110,16 @@ def plate_seeds(spec: dict, polygon: np.ndarray, path: str = "geometry.seeds") -
         raise SceneError(f"{path}.method: expected one of {SEED_METHODS}, got {method!r}")
     spacing = _positive(spec, "spacing", path)
     seed = _get(spec, "seed", path, kind=int, default=0)
+    rng = seed_rng(spec, path)
     lo, hi = polygon.min(axis=0), polygon.max(axis=0)
     try:
         if method == "poisson":
             fill = sd.poisson_disk(lo, hi, spacing, seed=seed)
+        elif method == "jittered":
+            amplitude = _get(spec, "jitter", path, default=0.25)
+            fill = jittered_lattice(lo, hi, spacing, amplitude, seed, rng)
         else:
             fill = sd.lattice(lo, hi, spacing)
-            if method == "jittered":
-                step = sd.lattice_spacing(lo, hi, spacing)
-                fill = sd.jitter(fill, step, _get(spec, "jitter", path, default=0.25), seed=seed)
         conforming = [np.empty((0, 2))]
         for k, ring in enumerate(spec.get("rings", [])):
             rp = f"{path}.rings[{k}]"
@@ -213,15 +231,14 @@ def _block(spec, seeds_spec, path) -> Assembly:
     method = _get(seeds_spec, "method", sp, kind=str, default="jittered")
     spacing = _positive(seeds_spec, "spacing", sp)
     seed = _get(seeds_spec, "seed", sp, kind=int, default=0)
+    rng = seed_rng(seeds_spec, sp)
     if method == "poisson":
         points = sd.poisson_disk(lo, hi, spacing, seed=seed)
-    elif method in ("lattice", "jittered"):
+    elif method == "jittered":
+        amplitude = _get(seeds_spec, "jitter", sp, default=0.25)
+        points = jittered_lattice(lo, hi, spacing, amplitude, seed, rng)
+    elif method == "lattice":
         points = sd.lattice(lo, hi, spacing)
-        if method == "jittered":
-            step = sd.lattice_spacing(lo, hi, spacing)
-            points = sd.jitter(
-                points, step, _get(seeds_spec, "jitter", sp, default=0.25), seed=seed
-            )
     else:
         raise SceneError(f"{sp}.method: expected one of {SEED_METHODS}, got {method!r}")
     return block(points, lo, hi)

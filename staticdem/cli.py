@@ -211,6 +211,18 @@ def cmd_run(args) -> int:
         scene = dataclasses.replace(
             scene, solver=dataclasses.replace(scene.solver, method=args.solver)
         )
+    from .distributed import wants_distributed
+
+    if wants_distributed(scene):  # petsc under MPI: each rank builds and writes its piece
+        from . import distributed
+
+        part = distributed.run(scene, say)
+        say("writing outputs")
+        part.write(args.out)
+        if part.comm.rank == 0:
+            print(_report(part.summary()))
+            print(f"wrote {args.out}/summary.json and {part.comm.size} fields.rank*.npz piece(s)")
+        return 0
     result = run(scene, say)
     if scene.solver.method == "petsc":
         from .petsc_backend import is_root

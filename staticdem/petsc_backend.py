@@ -225,6 +225,12 @@ class PetscSolver:
         self.n_modes = len(vecs)
         mat.setNearNullSpace(PETSc.NullSpace().create(constant=False, vectors=vecs, comm=self.comm))
         self.mat = mat
+        self._setup_ksp(mat, options)
+        self.setup_seconds = time.perf_counter() - t0
+
+    def _setup_ksp(self, mat, options: dict | None) -> None:
+        """CG + GAMG on ``mat`` with this solver's tolerances, then the options database."""
+        PETSc = self.PETSc
         ksp = PETSc.KSP().create(comm=self.comm)
         ksp.setOperators(mat)
         ksp.setType(PETSc.KSP.Type.CG)
@@ -244,7 +250,6 @@ class PetscSolver:
             for key in added:
                 PETSc.Options().delValue(key)
         self.ksp = ksp
-        self.setup_seconds = time.perf_counter() - t0
 
     def _push_options(self, options: dict) -> list[str]:
         """Insert the dict into PETSc's options database; the command line keeps its values."""

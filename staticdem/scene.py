@@ -46,6 +46,7 @@ _SEEDS = {
     "spacing": None,
     "jitter": None,
     "seed": None,
+    "rng": None,
     "lloyd": None,
     "rings": [{"center": None, "radius": None, "spacing": None, "inner": None, "outer": None}],
     "rows": [{"lower": None, "upper": None, "spacing": None, "offsets": None}],
@@ -91,7 +92,14 @@ SCHEMA: dict[str, Any] = {
             **_REGION,
         }
     ],
-    "solver": {"method": None, "tol": None, "maxiter": None, "reduce": None, "options": None},
+    "solver": {
+        "method": None,
+        "tol": None,
+        "maxiter": None,
+        "reduce": None,
+        "options": None,
+        "distributed": None,  # read by staticdem.distributed (solver.method = "petsc")
+    },
     "probes": [{"name": None, "point": None, "method": None, "radius": None}],
     "reference": {"type": None, "center": None, "radius": None, "pressure": None},
     # read by staticdem.dynamics (docs/dynamics.md); the static run ignores it

@@ -74,6 +74,64 @@ def jitter(points, spacing: float, amplitude: float, seed=None) -> np.ndarray:
     return p + _rng(seed).uniform(-amp * spacing, amp * spacing, p.shape)
 
 
+#: ``geometry.seeds.rng`` choices: numpy's stream (the whole lattice at once) or a
+#: counter-based hash of (seed, lattice index), which any window of the lattice can
+#: produce on its own (what distributed assembly needs).
+RNG_CHOICES = ("stream", "counter")
+_GOLDEN = np.uint64(0x9E3779B97F4A7C15)
+
+
+def splitmix64(x: np.ndarray) -> np.ndarray:
+    """The splitmix64 finaliser, vectorised: a bijective, well-mixed hash of uint64s."""
+    z = np.asarray(x, dtype=np.uint64) + _GOLDEN
+    z = (z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
+    z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
+    return z ^ (z >> np.uint64(31))
+
+
+def counter_uniform(seed: int, counters: np.ndarray) -> np.ndarray:
+    """Uniform doubles in [0, 1), one per counter: a pure function of (seed, counter)."""
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
+        raise GeometryError(f"seed must be a non-negative integer, got {seed!r}")
+    key = splitmix64(np.array([seed], dtype=np.uint64))  # an array: wraps without a warning
+    bits = splitmix64(np.asarray(counters, dtype=np.uint64) ^ key)
+    return (bits >> np.uint64(11)).astype(np.float64) * 2.0**-53
+
+
+def jitter_counter(points, index, spacing: float, amplitude: float, seed: int = 0) -> np.ndarray:
+    """:func:`jitter` with counter-based randomness: point ``index[i]`` moves by a hash.
+
+    Axis k of the point with lattice index i moves by ``(2 u - 1) amplitude spacing``
+    with u = :func:`counter_uniform` (seed, d i + k). So the seeds of any window of a
+    lattice are bit-identical to those of the whole lattice, whichever rank makes them.
+    """
+    amp = float(amplitude)
+    if not 0 <= amp < 0.5:
+        raise GeometryError(f"jitter amplitude must be in [0, 0.5), got {amplitude!r}")
+    p = np.asarray(points, dtype=float)
+    d = p.shape[1]
+    idx = np.asarray(index, dtype=np.uint64)
+    counters = idx[:, None] * np.uint64(d) + np.arange(d, dtype=np.uint64)[None, :]
+    return p + (2.0 * counter_uniform(seed, counters) - 1.0) * (amp * spacing)
+
+
+def lattice_points(lower, upper, counts, index: np.ndarray) -> np.ndarray:
+    """The :func:`lattice` points with the given flat (C-order) indices, bit-identical."""
+    lo, hi = np.asarray(lower, float), np.asarray(upper, float)
+    counts = np.asarray(counts)
+    multi = np.unravel_index(np.asarray(index, np.int64), tuple(int(c) for c in counts))
+    return np.column_stack(
+        [lo[k] + (multi[k] + 0.5) * (hi[k] - lo[k]) / counts[k] for k in range(len(counts))]
+    )
+
+
+def lattice_counts(lower, upper, spacing: float) -> np.ndarray:
+    """Points per axis of :func:`lattice` for a requested ``spacing``."""
+    lo, hi = _box(lower, upper)
+    d = _spacing(spacing, lo, hi)
+    return np.maximum(np.rint((hi - lo) / d).astype(int), 1)
+
+
 def poisson_disk(lower, upper, radius: float, seed=None) -> np.ndarray:
     """Poisson-disk sample of the box (no two points closer than ``radius``).
 

@@ -8,6 +8,7 @@ moment vector f (6 entries per particle, like the displacement vector).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
@@ -40,6 +41,33 @@ class Constraints:
         return self.mask.reshape(-1, 6).any(axis=1)
 
 
+class Frame(Protocol):
+    """What a region needs from the whole assembly when ``asm`` is one rank's piece of it.
+
+    Without a frame (serial runs) everything is read from ``asm`` itself. A distributed
+    run (:mod:`staticdem.distributed`) passes one whose methods are collective: every
+    rank calls them in the same order.
+    """
+
+    scale: float  # the largest extent of all particle positions
+
+    def extreme(self, values: np.ndarray, upper: bool) -> float:
+        """The global max (``upper``) or min of values spread over the ranks."""
+        ...
+
+    def nearest(self, distances: np.ndarray) -> np.ndarray:
+        """Local indices (zero or more copies) of the globally nearest particle."""
+        ...
+
+    def any(self, flag: bool) -> bool:
+        """Whether any rank's flag is set."""
+        ...
+
+    def refuse(self, path: str, key: str) -> None:
+        """Raise SceneError for a region key that a piece cannot evaluate."""
+        ...
+
+
 def _num(spec, key, path, default=...):
     if key not in spec:
         if default is ...:
@@ -66,7 +94,7 @@ def _vec(spec, key, path, size, default=...):
     return arr
 
 
-def select(asm: Assembly, region: dict, path: str) -> np.ndarray:
+def select(asm: Assembly, region: dict, path: str, frame: Frame | None = None) -> np.ndarray:
     """(N,) mask of the particles in a region table.
 
     Exactly one of: ``all = true``; ``outside_circle`` / ``inside_circle`` =
@@ -82,7 +110,7 @@ def select(asm: Assembly, region: dict, path: str) -> np.ndarray:
         raise SceneError(f"{path}: give exactly one of {REGION_KEYS}, got {sorted(region)}")
     key = keys[0]
     x = asm.positions
-    scale = float(np.max(np.ptp(x, axis=0))) or 1.0
+    scale = frame.scale if frame is not None else float(np.max(np.ptp(x, axis=0))) or 1.0
     tol = 1e-9 * scale
     if key == "all":
         mask = np.full(asm.n_particles, bool(region["all"]))
@@ -98,8 +126,10 @@ def select(asm: Assembly, region: dict, path: str) -> np.ndarray:
         hi = _vec(spec, "upper", f"{path}.box", 3)
         mask = np.all((x >= lo - tol) & (x <= hi + tol), axis=1)
     elif key == "side":
-        mask = _side(asm, region[key], path)
+        mask = _side(asm, region[key], path, frame)
     elif key == "particles":
+        if frame is not None:
+            frame.refuse(path, key)
         ids = np.asarray(region[key])
         if (
             ids.ndim != 1
@@ -115,28 +145,40 @@ def select(asm: Assembly, region: dict, path: str) -> np.ndarray:
     else:
         p = _vec(region, "point", path, 3)
         mask = np.zeros(asm.n_particles, bool)
-        mask[int(np.argmin(np.linalg.norm(x - p, axis=1)))] = True
-    if not mask.any():
+        mask[_nearest(x, p, frame)] = True
+    if not (frame.any(bool(mask.any())) if frame is not None else mask.any()):
         raise SceneError(f"{path}: the region {key} selects no particle")
     return mask
 
 
-def side_faces(asm: Assembly, side, path: str) -> np.ndarray:
+def _nearest(x: np.ndarray, point: np.ndarray, frame: Frame | None) -> np.ndarray:
+    """Index (or, on a piece, local copies) of the particle nearest ``point``."""
+    distances = np.linalg.norm(x - point, axis=1)
+    if frame is not None:
+        return frame.nearest(distances)
+    return np.array([int(np.argmin(distances))])
+
+
+def side_faces(asm: Assembly, side, path: str, frame: Frame | None = None) -> np.ndarray:
     """Indices of the free faces on one side ("x-" ... "z+") of the bounding box."""
     if side not in SIDES:
         raise SceneError(f"{path}.side: expected one of {SIDES}, got {side!r}")
     axis, upper = "xyz".index(side[0]), side[1] == "+"
     coord = asm.free_centroids[:, axis]
-    extreme = coord.max() if upper else coord.min()
-    scale = float(np.max(np.ptp(asm.positions, axis=0))) or 1.0
+    if frame is not None:
+        extreme = frame.extreme(coord, upper)
+        scale = frame.scale
+    else:
+        extreme = coord.max() if upper else coord.min()
+        scale = float(np.max(np.ptp(asm.positions, axis=0))) or 1.0
     on_side = np.abs(coord - extreme) <= 1e-9 * scale + 1e-9 * abs(extreme)
     facing = asm.free_normals[:, axis] * (1.0 if upper else -1.0) > 0.5
     return np.flatnonzero(on_side & facing)
 
 
-def _side(asm: Assembly, side, path: str) -> np.ndarray:
+def _side(asm: Assembly, side, path: str, frame: Frame | None = None) -> np.ndarray:
     mask = np.zeros(asm.n_particles, bool)
-    mask[asm.free_cells[side_faces(asm, side, path)]] = True
+    mask[asm.free_cells[side_faces(asm, side, path, frame)]] = True
     return mask
 
 
@@ -152,7 +194,9 @@ def tables(items, path: str):
         yield f"{path}[{k}]", spec
 
 
-def constraints(asm: Assembly, supports: list, path: str = "supports") -> Constraints:
+def constraints(
+    asm: Assembly, supports: list, path: str = "supports", frame: Frame | None = None
+) -> Constraints:
     """Build the held-DOF mask and values from a list of support tables.
 
     Each table has a region (see :func:`select`) and ``kind``: "clamped" (all 6 DOFs
@@ -170,7 +214,7 @@ def constraints(asm: Assembly, supports: list, path: str = "supports") -> Constr
         kind = spec.get("kind", "clamped")
         if not isinstance(kind, str) or kind not in SUPPORT_KINDS:
             raise SceneError(f"{p}.kind: expected one of {tuple(SUPPORT_KINDS)}, got {kind!r}")
-        sel = select(asm, {r: spec[r] for r in REGION_KEYS if r in spec}, p)
+        sel = select(asm, {r: spec[r] for r in REGION_KEYS if r in spec}, p, frame)
         if kind == "prescribed":
             cols, vals = [], []
             for key, offset in (("displacement", 0), ("rotation", 3)):
@@ -204,7 +248,9 @@ LOAD_KEYS = {
 TAKES_REGION = ("pressure", "gravity")
 
 
-def load_vector(asm: Assembly, loads: list, density: float, path: str = "loads") -> np.ndarray:
+def load_vector(
+    asm: Assembly, loads: list, density: float, path: str = "loads", frame: Frame | None = None
+) -> np.ndarray:
     """The (6N,) force and moment vector of a list of load tables.
 
     Types: "pressure" (``value`` in Pa on a plate, along +z, so a negative value pushes
@@ -228,20 +274,20 @@ def load_vector(asm: Assembly, loads: list, density: float, path: str = "loads")
         if kind == "pressure":
             if asm.kind != "plate":
                 raise SceneError(f"{p}.type: pressure needs a plate, this is a {asm.kind}")
-            sel = select(asm, region, p) if region else np.ones(asm.n_particles, bool)
+            sel = select(asm, region, p, frame) if region else np.ones(asm.n_particles, bool)
             f[sel, 2] += _num(spec, "value", p) * asm.volumes[sel] / asm.thickness
         elif kind == "gravity":
-            sel = select(asm, region, p) if region else np.ones(asm.n_particles, bool)
+            sel = select(asm, region, p, frame) if region else np.ones(asm.n_particles, bool)
             f[sel, :3] += (
                 density * asm.volumes[sel, None] * _vec(spec, "acceleration", p, 3)[None, :]
             )
         elif kind == "traction":
-            faces = side_faces(asm, spec.get("side"), p)
+            faces = side_faces(asm, spec.get("side"), p, frame)
             force = asm.free_areas[faces, None] * _vec(spec, "traction", p, 3)[None, :]
             for col in range(3):
                 f[:, col] += np.bincount(asm.free_cells[faces], force[:, col], asm.n_particles)
         else:
-            i = int(np.argmin(np.linalg.norm(asm.positions - _vec(spec, "point", p, 3), axis=1)))
+            i = _nearest(asm.positions, _vec(spec, "point", p, 3), frame)
             key, cols = ("force", slice(0, 3)) if kind == "point_force" else ("moment", slice(3, 6))
-            f[i, cols] += _vec(spec, key, p, 3)
+            f[i, cols] += _vec(spec, key, p, 3)[None, :]
     return f.ravel()
