@@ -57,7 +57,7 @@ def _get(spec: dict, key: str, path: str, kind=float, default: Any = ...):
                 raise TypeError
             return value
         return np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise SceneError(f"{path}.{key}: expected {kind.__name__}, got {value!r}") from None
 
 

@@ -1,0 +1,362 @@
+"""Distributed assembly (staticdem.distributed): pieces against the serial build.
+
+The geometry and the owned rows of K are checked by simulating the ranks in one
+process (no MPI needed); the 2-rank runs under mpirun need petsc4py and mpirun and
+are skipped, with the reason, without them.
+"""
+
+from __future__ import annotations
+
+import copy
+import os
+import shutil
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from staticdem import distributed as D
+from staticdem import seeds as sd
+from staticdem.assembly import stiffness
+from staticdem.builders import build_geometry
+from staticdem.errors import SceneError
+from staticdem.scene import effect_options, load_scene
+from staticdem.supports import constraints
+
+PLATE_TOML = """
+title = "dist_plate"
+[geometry]
+kind = "plate"
+size = [8.0, 6.0]
+thickness = 0.1
+[geometry.seeds]
+method = "jittered"
+spacing = 0.25
+jitter = 0.25
+rng = "counter"
+seed = 2
+[material]
+E = 1.0e7
+nu = 0.25
+[effects]
+include = "all"
+[[supports]]
+kind = "clamped"
+outside_circle = { center = [0.0, 0.0], radius = 2.8 }
+[[loads]]
+type = "pressure"
+value = -1.0e-3
+[solver]
+method = "petsc"
+tol = 1e-11
+[[probes]]
+name = "centre"
+point = [0.0, 0.0, 0.0]
+[[probes]]
+name = "near"
+point = [0.3, 0.2, 0.0]
+method = "nearest"
+[reference]
+type = "clamped_circular_plate"
+radius = 2.8
+pressure = -1.0e-3
+"""
+
+BLOCK_TOML = """
+title = "dist_block"
+[geometry]
+kind = "block"
+size = [2.0, 1.0, 1.0]
+center = [1.0, 0.5, 0.5]
+[geometry.seeds]
+method = "jittered"
+spacing = 0.125
+rng = "counter"
+seed = 5
+[material]
+E = 1.0e7
+nu = 0.3
+[effects]
+include = "all"
+[[supports]]
+kind = "fixed"
+dofs = ["ux"]
+side = "x-"
+[[supports]]
+kind = "fixed"
+dofs = ["uy"]
+side = "y-"
+[[supports]]
+kind = "fixed"
+dofs = ["uz"]
+side = "z-"
+[[loads]]
+type = "traction"
+side = "x+"
+traction = [1.0e3, 0.0, 0.0]
+[[loads]]
+type = "point_force"
+point = [1.5, 0.5, 1.0]
+force = [0.0, 5.0, -20.0]
+[solver]
+method = "petsc"
+tol = 1e-11
+[[probes]]
+name = "tip"
+point = [1.9, 0.5, 0.5]
+method = "nearest"
+"""
+
+PLATE = tomllib.loads(PLATE_TOML)
+BLOCK = tomllib.loads(BLOCK_TOML)
+POLYGON = {
+    "kind": "plate",
+    "polygon": [[0.0, 0.0], [5.0, 0.0], [6.0, 3.0], [1.0, 4.0]],
+    "thickness": 0.1,
+    "seeds": {"method": "jittered", "spacing": 0.2, "jitter": 0.3, "rng": "counter", "seed": 3},
+}
+LATTICE_BLOCK = {
+    "kind": "block",
+    "size": [1.0, 0.8, 0.6],
+    "seeds": {"method": "lattice", "spacing": 0.1},
+}
+
+
+def simulated(spec: dict, size: int):
+    """The partition, the serial assembly, the serial index of every lattice point, pieces."""
+    lat = D.lattice_from_spec(spec)
+    part = D.partition(lat, size)
+    counts = D.tile_counts(part, part.curve)
+    offsets = np.empty(part.n_tiles, np.int64)
+    offsets[part.curve] = np.concatenate([[0], np.cumsum(counts)[:-1]])
+    serial = build_geometry(spec)
+    index = np.arange(int(np.prod(lat.counts)))
+    _, kept = lat.points(index)
+    serial_of = np.full(index.size, -1)
+    serial_of[index[kept]] = np.arange(int(kept.sum()))
+    pieces = [D.build_piece(part, r, offsets) for r in range(size)]
+    return part, serial, serial_of, pieces
+
+
+def link_keys(links: np.ndarray) -> np.ndarray:
+    links = np.sort(np.asarray(links, np.int64), axis=1)
+    return links[:, 0] * np.int64(1 << 31) + links[:, 1]
+
+
+def test_counter_jitter_is_the_same_in_any_window():
+    lo, hi = [0.0, 0.0, 0.0], [2.0, 1.0, 1.0]
+    counts = sd.lattice_counts(lo, hi, 0.1)
+    whole = sd.lattice_points(lo, hi, counts, np.arange(int(np.prod(counts))))
+    assert np.array_equal(whole, sd.lattice(lo, hi, 0.1))
+    jittered = sd.jitter_counter(whole, np.arange(len(whole)), 0.1, 0.25, seed=7)
+    window = np.arange(300, 451)
+    part = sd.jitter_counter(sd.lattice_points(lo, hi, counts, window), window, 0.1, 0.25, seed=7)
+    assert np.array_equal(part, jittered[window])  # bit-identical, not merely close
+    moved = jittered - whole
+    assert np.abs(moved).max() <= 0.025 and abs(moved.mean()) < 2e-3
+    assert not np.array_equal(
+        jittered, sd.jitter_counter(whole, np.arange(len(whole)), 0.1, 0.25, 8)
+    )
+
+
+def test_partition_owns_every_tile_once_and_balances():
+    lat = D.lattice_from_spec(PLATE["geometry"])
+    for size in (1, 2, 3, 5):
+        part = D.partition(lat, size)
+        owned = np.concatenate([part.rank_tiles(r) for r in range(size)])
+        assert np.array_equal(np.sort(owned), np.arange(part.n_tiles))
+        cells = [part.tile_cells(part.rank_tiles(r)).size for r in range(size)]
+        assert sum(cells) == int(np.prod(lat.counts))
+        assert max(cells) - min(cells) <= part.tile**lat.dim  # within one tile
+
+
+@pytest.mark.parametrize(
+    ("spec", "size"),
+    [
+        (PLATE["geometry"], 2),
+        (PLATE["geometry"], 3),
+        (POLYGON, 2),
+        (BLOCK["geometry"], 2),
+        (LATTICE_BLOCK, 2),
+    ],
+    ids=["plate-2", "plate-3", "polygon-2", "block-2", "lattice-block-2"],
+)
+def test_pieces_equal_the_serial_assembly(spec, size):
+    _, serial, serial_of, pieces = simulated(spec, size)
+    owners = np.zeros(serial.n_particles, int)
+    worst = 0.0
+    for piece in pieces:
+        s = serial_of[piece.lattice_index]
+        assert np.all(s >= 0)
+        assert np.array_equal(piece.asm.positions, serial.positions[s])  # bit-identical seeds
+        assert np.all(np.diff(piece.gid) > 0)
+        owners[s[piece.owned]] += 1
+        exact = piece.level <= D.RINGS
+        for name in ("volumes", "contact_volumes"):
+            a, b = getattr(piece.asm, name)[exact], getattr(serial, name)[s[exact]]
+            worst = max(worst, float(np.max(np.abs(a - b) / np.abs(b))))
+        # the links of exact cells: the serial ones, no more, no fewer, with its geometry
+        mine = exact[piece.asm.links].any(axis=1)
+        keys = link_keys(s[piece.asm.links[mine]])
+        serial_keys = link_keys(serial.links)
+        at = np.searchsorted(serial_keys, keys)
+        assert np.array_equal(serial_keys[at], keys)
+        serial_exact = np.zeros(serial.n_particles, bool)
+        serial_exact[s[exact]] = True
+        assert np.count_nonzero(serial_exact[serial.links].any(axis=1)) == keys.size
+        for name in ("areas", "distances", "inertia_s", "inertia_t"):
+            a, b = getattr(piece.asm, name)[mine], getattr(serial, name)[at]
+            worst = max(worst, float(np.max(np.abs(a - b) / np.abs(b))))
+        faces = np.isin(piece.asm.free_cells, np.flatnonzero(exact))
+        assert faces.sum() == np.count_nonzero(serial_exact[serial.free_cells])
+    assert np.all(owners == 1)  # every particle owned by exactly one piece
+    assert worst < 1e-11, worst  # Qhull rounds a window's vertices a little differently
+
+
+class SimulatedFrame(D.PieceFrame):
+    """A piece's frame in one process: the global extremes read off the serial build."""
+
+    def __init__(self, piece, serial):
+        super().__init__(D.Comm(), piece)
+        self.serial = serial
+        self.scale = float(np.max(np.ptp(serial.positions, axis=0)))
+
+    def extreme(self, values, upper):
+        cols = self.piece.asm.free_centroids.T
+        axis = next(k for k in range(3) if np.array_equal(cols[k], values))
+        c = self.serial.free_centroids[:, axis]
+        return float(c.max() if upper else c.min())
+
+    def any(self, flag):
+        return True
+
+
+@pytest.mark.parametrize("toml", [PLATE_TOML, BLOCK_TOML], ids=["plate", "block"])
+def test_owned_rows_equal_the_serial_stiffness(toml):
+    scene = load_scene(tomllib.loads(toml))
+    data = scene.data
+    _, serial, serial_of, pieces = simulated(data["geometry"], 2)
+    held = constraints(serial, data["supports"])
+    K = stiffness(serial, scene.material, scene.effects, effect_options(scene, held)).tocsr()
+    for piece in pieces:
+        frame = SimulatedFrame(piece, serial)
+        rows = D.local_rows(piece, scene, frame)
+        s = serial_of[piece.lattice_index]
+        sdofs = (6 * s[:, None] + np.arange(6)).ravel()
+        own = slice(6 * piece.first, 6 * (piece.first + piece.n_owned))
+        assert np.array_equal(rows.held.mask[own], held.mask[sdofs[own]])
+        ref = K[sdofs[own]]
+        mine = rows.K.tocoo()
+        mine = type(ref)((mine.data, (mine.row, sdofs[mine.col])), shape=ref.shape)
+        scale = abs(ref).max(axis=1).toarray().ravel()
+        diff = abs(mine - ref).max(axis=1).toarray().ravel()
+        assert np.all(diff <= 1e-12 * scale), float(np.max(diff / scale))
+        assert rows.rows_kept < rows.rows_built
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        ({"method": "poisson"}, r"geometry\.seeds\.method: Poisson"),
+        ({"lloyd": 2}, r"geometry\.seeds\.lloyd: Lloyd"),
+        ({"rng": "stream"}, r'geometry\.seeds\.rng: .*use rng = "counter"'),
+        ({"rings": [{"radius": 2.0}]}, r"geometry\.seeds\.rings: conforming"),
+        ({"rng": "dice"}, r"geometry\.seeds\.rng: expected one of"),
+    ],
+)
+def test_global_seed_kinds_are_refused(change, message):
+    spec = copy.deepcopy(PLATE["geometry"])
+    spec["seeds"].update(change)
+    with pytest.raises(SceneError, match=message):
+        D.lattice_from_spec(spec)
+
+
+def test_beam_and_serial_indices_are_refused():
+    with pytest.raises(SceneError, match=r"geometry\.kind: a beam"):
+        D.lattice_from_spec({"kind": "beam", "length": 1.0, "seeds": {"spacing": 0.1}})
+    data = copy.deepcopy(PLATE)
+    data["supports"] = [{"kind": "clamped", "particles": [0, 1]}]
+    _, _, _, pieces = simulated(data["geometry"], 1)
+    with pytest.raises(SceneError, match=r"supports\[0\]\.particles: particle indices are serial"):
+        D.local_rows(pieces[0], load_scene(data), D.PieceFrame(D.Comm(), pieces[0]))
+
+
+def test_distributed_key_is_checked():
+    data = copy.deepcopy(PLATE)
+    data["solver"]["distributed"] = "yes"
+    with pytest.raises(SceneError, match=r"solver\.distributed: expected"):
+        D.wants_distributed(load_scene(data))
+    data["solver"].update(distributed=True, method="direct")
+    with pytest.raises(SceneError, match=r'solver\.distributed: needs solver\.method = "petsc"'):
+        D.wants_distributed(load_scene(data))
+    data["solver"]["distributed"] = False
+    assert not D.wants_distributed(load_scene(data))
+
+
+def _serial_fields(toml: str, tmp_path: Path):
+    from staticdem.cli import main
+
+    scene = tmp_path / "scene.toml"
+    scene.write_text(toml)
+    assert (
+        main(
+            ["run", str(scene), "--out", str(tmp_path / "serial"), "--solver", "direct", "--quiet"]
+        )
+        == 0
+    )
+    return scene, np.load(tmp_path / "serial" / "fields.npz")
+
+
+@pytest.mark.skipif(shutil.which("mpirun") is None, reason="mpirun is not on PATH (OpenMPI)")
+@pytest.mark.parametrize("toml", [PLATE_TOML, BLOCK_TOML], ids=["plate", "block"])
+def test_two_ranks_match_the_serial_solution(toml, tmp_path):
+    pytest.importorskip("petsc4py", reason="petsc4py is not installed (extra staticdem[petsc])")
+    import json
+
+    scene, serial = _serial_fields(toml, tmp_path)
+    out = tmp_path / "mpi"
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("OMPI_", "PMIX_"))}
+    proc = subprocess.run(
+        [
+            "mpirun",
+            "--allow-run-as-root",
+            "--oversubscribe",
+            "-n",
+            "2",
+            sys.executable,
+            "-m",
+            "staticdem.cli",
+            "run",
+            str(scene),
+            "--out",
+            str(out),
+            "--quiet",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=180,
+        env=env,
+    )
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert proc.stdout.count("wrote") == 1  # rank 0 alone reports
+    assert sorted(p.name for p in out.iterdir()) == [
+        "fields.rank0000.npz",
+        "fields.rank0001.npz",
+        "summary.json",
+    ]
+    fields = D.read_fields(out)
+    n = serial["positions"].shape[0]
+    assert np.array_equal(fields["gid"], np.arange(n))  # each particle written once
+    s = fields["lattice_index"]  # the serial index of a box's lattice point is its index
+    assert np.array_equal(fields["positions"], serial["positions"][s])
+    ref = serial["displacement"][s]
+    err = np.linalg.norm(fields["displacement"] - ref) / np.linalg.norm(ref)
+    assert err <= 1e-8, err
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["distributed"]["ranks"] == 2 and summary["n_particles"] == n
+    per_rank = summary["distributed"]["per_rank"]
+    assert sum(r["owned"] for r in per_rank) == n
+    assert all(r["local_particles"] < n for r in per_rank)  # no rank holds every particle
