@@ -666,15 +666,31 @@ class PieceFrame:
 
 @dataclass
 class LocalRows:
-    """K's rows of one piece's owned particles (global 6-DOF numbers), with its loads."""
+    """The strain rows that touch one piece's owned DOFs, with its supports and loads.
+
+    K is never formed for all six DOF types: :meth:`K` forms the owned rows of the
+    requested columns only (a DOF group's), C_o^T W C, when they are needed.
+    """
 
     piece: Piece
     held: Constraints  # on the piece's particles (owned and halo)
     f: np.ndarray  # (6 n,) loads; only the owned entries are used
-    K: sp.csr_matrix  # (6 n_owned, 6 n) owned rows, columns in local particle order
+    C: sp.csr_matrix  # (kept rows, 6 n) strain rows, columns in local particle order
+    w: np.ndarray  # their weights
     groups: list[tuple[int, ...]]
     rows_built: int
-    rows_kept: int
+
+    @property
+    def rows_kept(self) -> int:
+        return int(self.C.shape[0])
+
+    def K(self, rows: np.ndarray | None = None, cols: np.ndarray | None = None) -> sp.csr_matrix:
+        """K[rows, cols] for local DOFs ``rows`` (default: all owned) and ``cols`` (all)."""
+        pc = self.piece
+        if rows is None:
+            rows = np.arange(6 * pc.first, 6 * (pc.first + pc.n_owned))
+        c = self.C if cols is None else self.C[:, cols]
+        return (self.C[:, rows].T.tocsr() @ sp.diags(self.w) @ c).tocsr()
 
     def global_columns(self) -> np.ndarray:
         """Global DOF number of every local column (6 gid + type)."""
@@ -700,18 +716,17 @@ def _owned_rows(piece: Piece, scene, opts: Options):
     owned_part = c[:, o0:o1]
     owned_part.eliminate_zeros()
     touch = np.flatnonzero(np.diff(owned_part.indptr))
-    c, w, co = c[touch], w[touch], owned_part[touch]
-    K = (co.T.tocsr() @ sp.diags(w) @ c).tocsr()
-    return K, dof_groups([c]), int(sum(p.operator.shape[0] for p in parts)), int(touch.size)
+    c, w = c[touch], w[touch]
+    return c, w, dof_groups([c]), int(sum(p.operator.shape[0] for p in parts))
 
 
 def check_owned_stiffness(rows: LocalRows, effects: tuple[str, ...]) -> None:
     """A free owned DOF that no kept row reaches is a mechanism (as the serial check)."""
     pc = rows.piece
     o0, o1 = 6 * pc.first, 6 * (pc.first + pc.n_owned)
-    reached = np.zeros(o1 - o0, bool)
-    reached[np.flatnonzero(np.diff(rows.K.indptr))] = True
-    loose = np.flatnonzero(~reached & ~rows.held.mask[o0:o1])
+    reached = np.zeros(rows.C.shape[1], bool)
+    reached[rows.C.indices] = True
+    loose = np.flatnonzero(~reached[o0:o1] & ~rows.held.mask[o0:o1])
     if loose.size:
         gid = int(pc.gid[pc.first + loose[0] // 6])
         raise SingularSystemError(
@@ -806,14 +821,17 @@ def group_system(comm: Comm, rows: LocalRows, types: tuple[int, ...], center, pl
     row_dofs = 6 * prow + ptype
     pos = (padded[pc.first + prow] - int(offset)) * bs + slot[ptype]
     colmap = np.where(free.ravel(), (padded[:, None] * bs + slot[None, :]).ravel(), -1)
-    kr = rows.K[row_dofs].tocoo()
-    newc = colmap[kr.col]
+    group_cols = np.flatnonzero(np.tile(in_group, n))
+    k_group = rows.K(6 * pc.first + row_dofs, group_cols)  # only this group's columns
+    kr = k_group.tocoo()
+    newc = colmap[group_cols[kr.col]]
     keep = newc >= 0
-    values = held.values.reshape(n, 6)
-    held_cols = np.flatnonzero((mask & in_group[None, :]).ravel() & (values.ravel() != 0))
+    values = held.values.reshape(n, 6).ravel()[group_cols]
+    held_cols = np.flatnonzero(held.mask[group_cols] & (values != 0))
     rhs = rows.f.reshape(n, 6)[own][prow, ptype].astype(float)
     if held_cols.size:
-        rhs -= rows.K[row_dofs][:, held_cols] @ held.values[held_cols]
+        rhs -= k_group[:, held_cols] @ values[held_cols]
+    del k_group
     cols, inverse = np.unique(newc[keep], return_inverse=True)
     K = sp.csr_matrix((kr.data[keep], (kr.row[keep], inverse)), shape=(len(row_dofs), len(cols)))
     K.sum_duplicates()
@@ -1142,7 +1160,17 @@ def run(scene, log=None, comm: Comm | None = None) -> DistributedResult:
     probes_spec = _probe_specs(data.get("probes", []))
     part = partition(lat, comm.size)
     offsets = stage("numbering", tile_offsets, part, comm)
-    piece = stage("geometry", lambda: guarded(comm, build_piece, part, comm.rank, offsets))
+    local: dict[str, float] = {}  # this rank's own time in its local stages (no barrier)
+
+    def timed(name, fn, *args):
+        t0 = time.perf_counter()
+        out = fn(*args)
+        local[name] = time.perf_counter() - t0
+        return out
+
+    piece = stage(
+        "geometry", lambda: guarded(comm, timed, "geometry", build_piece, part, comm.rank, offsets)
+    )
     frame = PieceFrame(comm, piece)
     t0 = time.perf_counter()
     held = constraints(piece.asm, data.get("supports", []), frame=frame)
@@ -1162,12 +1190,11 @@ def run(scene, log=None, comm: Comm | None = None) -> DistributedResult:
     opts = effect_options(scene, held)
 
     def assemble():
-        K, groups, built, kept = _owned_rows(piece, scene, opts)
-        rows = LocalRows(piece, held, f, K, groups, built, kept)
+        rows = LocalRows(piece, held, f, *_owned_rows(piece, scene, opts))
         check_owned_stiffness(rows, scene.effects)
         return rows
 
-    rows = stage("assembly", lambda: guarded(comm, assemble))
+    rows = stage("assembly", lambda: guarded(comm, timed, "assembly", assemble))
     groups = merge_groups(comm, rows.groups) if scene.solver.reduce else [tuple(range(6))]
     dof_type = np.arange(6)
     mask6, vals6 = held.mask.reshape(-1, 6)[own], held.values.reshape(-1, 6)[own]
@@ -1257,9 +1284,9 @@ def run(scene, log=None, comm: Comm | None = None) -> DistributedResult:
             piece.halo,
             rows.rows_built,
             rows.rows_kept,
-            rows.K.nnz,
-            timings["geometry"],
-            timings["assembly"],
+            rows.C.nnz,
+            local["geometry"],
+            local["assembly"],
             comm.seconds,
             resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
         ],
@@ -1272,7 +1299,7 @@ def run(scene, log=None, comm: Comm | None = None) -> DistributedResult:
         "halo_tiles",
         "strain_rows_built",
         "strain_rows_kept",
-        "owned_K_nnz",
+        "strain_nnz",
         "geometry_s",
         "assembly_s",
         "communication_s",

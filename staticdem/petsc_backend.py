@@ -11,12 +11,13 @@ an identity row (scaled like the rest of the diagonal) with a zero right side. S
 matrix has a true block size of 3 or 6, which GAMG uses to aggregate particles, not
 single DOFs. Under MPI each rank owns a contiguous range of whole particles.
 
-What is distributed and what is not (first version). Each rank builds the same
-serial K (the caller assembles it as usual) and inserts only its own rows into the
-PETSc matrix; the solve (matrix products, GAMG setup and cycles, CG) is distributed.
-Distributed *assembly* (each rank building only its partition's strain rows, with a
-halo of neighbour particles) is future work: until then memory per rank does not
-drop with the rank count, and only the solve time does.
+What is distributed here. This class takes the same serial K on every rank (the
+caller assembles it as usual) and inserts only its own rows into the PETSc matrix;
+the solve (matrix products, GAMG setup and cycles, CG) is distributed. That is the
+path for scenes whose seeds are global (Lloyd, conforming rings, Poisson). Distributed
+*assembly*, where each rank builds only its partition's geometry and strain rows
+with a halo and no rank holds the whole K, is :mod:`staticdem.distributed`; it uses
+this module's KSP setup and options handling (``PetscSolver._setup_ksp``).
 
 Options. ``options`` (a dict, keys with or without the leading ``-``) is put into
 PETSc's options database before ``KSPSetFromOptions``; an option that is also given on

@@ -249,7 +249,7 @@ def test_owned_rows_equal_the_serial_stiffness(toml):
         own = slice(6 * piece.first, 6 * (piece.first + piece.n_owned))
         assert np.array_equal(rows.held.mask[own], held.mask[sdofs[own]])
         ref = K[sdofs[own]]
-        mine = rows.K.tocoo()
+        mine = rows.K().tocoo()
         mine = type(ref)((mine.data, (mine.row, sdofs[mine.col])), shape=ref.shape)
         scale = abs(ref).max(axis=1).toarray().ravel()
         diff = abs(mine - ref).max(axis=1).toarray().ravel()

@@ -1,0 +1,118 @@
+"""Distributed assembly and solve (staticdem.distributed) on 1 and 2 MPI ranks.
+
+    python benchmarks/bench_distributed.py                      # drives mpirun -n 1 and -n 2
+    python benchmarks/bench_distributed.py --spacings 0.25 0.125 0.0625
+    python benchmarks/bench_distributed.py --worker S OUT       # one run (under mpirun)
+
+The scene is the clamped circular plate of cases/clamped_circular_plate.toml (R = 10
+clamped on a 22 m square, h = 0.1, nu = 0.25) with what the distributed path can
+make piecewise: counter-jittered lattice seeds (jitter 0.25), no Lloyd, no conforming
+ring. Every rank builds only its piece (owned tiles + halo), so the per-rank figures
+(geometry, assembly, peak RSS, halo) are the point; setup (matrix insertion + GAMG)
+and solve are the slowest rank's, between barriers. Results:
+benchmarks/results/distributed.json.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import resource
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+SPACINGS = (0.25, 0.125)
+TOL = 1e-8
+
+
+def scene_data(spacing: float) -> dict:
+    """The clamped circular plate, seeded so that a rank can make its own seeds."""
+    return {
+        "title": f"clamped_plate_{spacing:g}",
+        "geometry": {
+            "kind": "plate",
+            "size": [22.0, 22.0],
+            "thickness": 0.1,
+            "seeds": {"method": "jittered", "spacing": spacing, "jitter": 0.25, "rng": "counter"},
+        },
+        "material": {"E": 1.0e7, "nu": 0.25},
+        "effects": {"include": "all"},
+        "supports": [{"kind": "clamped", "outside_circle": {"center": [0.0, 0.0], "radius": 10.0}}],
+        "loads": [{"type": "pressure", "value": 5.685856432e-4}],
+        "solver": {"method": "petsc", "tol": TOL, "maxiter": 5000, "distributed": True},
+        "probes": [{"name": "centre", "point": [0.0, 0.0, 0.0]}],
+    }
+
+
+def worker(spacing: float, out: str) -> None:
+    sys.path.insert(0, str(REPO))
+    from staticdem import distributed
+    from staticdem.petsc_backend import comm_world
+    from staticdem.scene import load_scene
+
+    base_rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    comm = distributed.Comm(comm_world())
+    t0 = time.perf_counter()
+    result = distributed.run(load_scene(scene_data(spacing)), comm=comm)
+    total = time.perf_counter() - t0
+    summary = result.summary()
+    if comm.rank == 0:
+        (sub,) = summary["subsystems"]
+        per_rank = summary["distributed"]["per_rank"]
+        for r in per_rank:
+            r["halo_particles"] = r["local_particles"] - r["owned"]
+        Path(out).write_text(
+            json.dumps(
+                {
+                    "ranks": comm.size,
+                    "spacing": spacing,
+                    "n_particles": summary["n_particles"],
+                    "free_dofs": sub["free_dofs"],
+                    "matrix_rows": sub["matrix_rows"],
+                    "nnz": sub["nnz"],
+                    "iterations": sub["iterations"],
+                    "reason": sub["reason"],
+                    "residual": summary["residual"],
+                    "residual_floor": summary["residual_floor"],
+                    "w_centre": summary["probes"]["centre"]["uz"],
+                    "seconds": {**summary["seconds"], "total": total},
+                    "rank0_rss_before_run_mib": base_rss,
+                    "per_rank": per_rank,
+                }
+            )
+        )
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--worker", nargs=2, metavar=("SPACING", "OUT"))
+    parser.add_argument("--spacings", type=float, nargs="+", default=list(SPACINGS))
+    parser.add_argument("--ranks", type=int, nargs="+", default=[1, 2])
+    parser.add_argument("--out", default=str(REPO / "benchmarks" / "results" / "distributed.json"))
+    args = parser.parse_args()
+    if args.worker:
+        worker(float(args.worker[0]), args.worker[1])
+        return
+    mpirun = shutil.which("mpirun")
+    if mpirun is None:
+        sys.exit("bench_distributed: mpirun not on PATH (scripts/install_petsc.sh)")
+    runs = []
+    for spacing in args.spacings:
+        for ranks in args.ranks:
+            tmp = Path(args.out).with_suffix(f".{ranks}.{spacing}.tmp")
+            cmd = [mpirun, "--allow-run-as-root", "--oversubscribe", "-n", str(ranks)]
+            cmd += [sys.executable, __file__, "--worker", str(spacing), str(tmp)]
+            subprocess.run(cmd, check=True, timeout=3600)
+            run = json.loads(tmp.read_text())
+            tmp.unlink()
+            print(json.dumps(run), flush=True)
+            runs.append(run)
+    Path(args.out).write_text(json.dumps({"tol": TOL, "runs": runs}, indent=1) + "\n")
+
+
+if __name__ == "__main__":
+    main()
