@@ -118,6 +118,8 @@ POLYGON = {
     "thickness": 0.1,
     "seeds": {"method": "jittered", "spacing": 0.2, "jitter": 0.3, "rng": "counter", "seed": 3},
 }
+ROUGH = copy.deepcopy(PLATE["geometry"])
+ROUGH["seeds"].update(jitter=0.45, seed=11)  # near the worst jitter: deeper neighbourhoods
 LATTICE_BLOCK = {
     "kind": "block",
     "size": [1.0, 0.8, 0.6],
@@ -173,16 +175,36 @@ def test_partition_owns_every_tile_once_and_balances():
         assert max(cells) - min(cells) <= part.tile**lat.dim  # within one tile
 
 
+def test_certificate_refuses_a_disc_that_reaches_a_missing_tile():
+    lat = D.lattice_from_spec(PLATE["geometry"])
+    part = D.partition(lat, 2)
+    window = np.zeros(part.n_tiles, bool)
+    window[part.window_tiles(0, 1)] = True
+    window = window.reshape(part.shape)
+    missing = np.argwhere(~window)[0]
+    present = np.argwhere(window)[0]
+    step = lat.steps
+    centre = lambda tile: lat.lower + (tile * part.tile + part.tile / 2) * step  # noqa: E731
+    v = np.vstack([centre(present), centre(missing), centre(present)])
+    r = np.array([0.1 * step[0], 0.1 * step[0], 0.0])
+    ok = D._certified(part, window, v, r)
+    assert ok[1] == False  # noqa: E712  a vertex inside a tile outside the window
+    assert ok[0] == ok[2]
+    far = D._certified(part, window, v[:1], np.array([100.0]))
+    assert not far[0]  # a disc over the whole domain reaches every missing tile
+
+
 @pytest.mark.parametrize(
     ("spec", "size"),
     [
         (PLATE["geometry"], 2),
         (PLATE["geometry"], 3),
+        (ROUGH, 3),
         (POLYGON, 2),
         (BLOCK["geometry"], 2),
         (LATTICE_BLOCK, 2),
     ],
-    ids=["plate-2", "plate-3", "polygon-2", "block-2", "lattice-block-2"],
+    ids=["plate-2", "plate-3", "rough-plate-3", "polygon-2", "block-2", "lattice-block-2"],
 )
 def test_pieces_equal_the_serial_assembly(spec, size):
     _, serial, serial_of, pieces = simulated(spec, size)
