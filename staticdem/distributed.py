@@ -36,7 +36,8 @@ Pipeline, per rank
    window (the jitter amplitude widens each cell), and the vertex must lie in the
    domain (its mirror was made). By the empty-circle property no missing seed can
    then cut the cell. If any vertex fails, the halo grows by a tile and the rank
-   tries again. With the default jitter 0.25 one tile (8 cells) is enough.
+   tries again. In 2D one tile (8 cells) was enough in every test and benchmark (jitter
+   up to 0.45); a 3D piece (4-cell tiles) sometimes needs two.
 5. **Rows.** The supports, loads and the unmodified effect ``strain()`` functions
    run on the local assembly; only the strain rows that touch an owned DOF are kept,
    and K's owned rows, C_o^T W C, are formed from them (scipy), in global numbers.
