@@ -15,18 +15,19 @@ benchmarks/results/distributed.json.
 
 from __future__ import annotations
 
-import argparse
 import json
 import resource
-import shutil
-import subprocess
 import sys
 import time
 from pathlib import Path
 
+import _mpi as mpi
+
 REPO = Path(__file__).resolve().parents[1]
 SPACINGS = (0.25, 0.125)
 TOL = 1e-8
+OUT = REPO / "benchmarks" / "results" / "distributed.json"
+TIMEOUT = 3600  # seconds, per mpirun
 
 
 def scene_data(spacing: float) -> dict:
@@ -88,30 +89,7 @@ def worker(spacing: float, out: str) -> None:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--worker", nargs=2, metavar=("SPACING", "OUT"))
-    parser.add_argument("--spacings", type=float, nargs="+", default=list(SPACINGS))
-    parser.add_argument("--ranks", type=int, nargs="+", default=[1, 2])
-    parser.add_argument("--out", default=str(REPO / "benchmarks" / "results" / "distributed.json"))
-    args = parser.parse_args()
-    if args.worker:
-        worker(float(args.worker[0]), args.worker[1])
-        return
-    mpirun = shutil.which("mpirun")
-    if mpirun is None:
-        sys.exit("bench_distributed: mpirun not on PATH (scripts/install_petsc.sh)")
-    runs = []
-    for spacing in args.spacings:
-        for ranks in args.ranks:
-            tmp = Path(args.out).with_suffix(f".{ranks}.{spacing}.tmp")
-            cmd = [mpirun, "--allow-run-as-root", "--oversubscribe", "-n", str(ranks)]
-            cmd += [sys.executable, __file__, "--worker", str(spacing), str(tmp)]
-            subprocess.run(cmd, check=True, timeout=3600)
-            run = json.loads(tmp.read_text())
-            tmp.unlink()
-            print(json.dumps(run), flush=True)
-            runs.append(run)
-    Path(args.out).write_text(json.dumps({"tol": TOL, "runs": runs}, indent=1) + "\n")
+    mpi.main(__file__, __doc__, worker, SPACINGS, OUT, TOL, TIMEOUT)
 
 
 if __name__ == "__main__":

@@ -11,20 +11,20 @@ alone writes. Results: benchmarks/results/petsc.json.
 
 from __future__ import annotations
 
-import argparse
 import json
 import resource
-import shutil
-import subprocess
 import sys
 import time
 from pathlib import Path
 
+import _mpi as mpi
 import numpy as np
 
 REPO = Path(__file__).resolve().parents[1]
 SPACINGS = (0.25, 0.125)  # about 7 500 and 30 000 particles on the 22 m square
 TOL = 1e-8
+OUT = REPO / "benchmarks" / "results" / "petsc.json"
+TIMEOUT = 1800  # seconds, per mpirun
 
 
 def worker(spacing: float, out: str) -> None:
@@ -68,30 +68,7 @@ def worker(spacing: float, out: str) -> None:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--worker", nargs=2, metavar=("SPACING", "OUT"))
-    parser.add_argument("--spacings", type=float, nargs="+", default=list(SPACINGS))
-    parser.add_argument("--ranks", type=int, nargs="+", default=[1, 2])
-    parser.add_argument("--out", default=str(REPO / "benchmarks" / "results" / "petsc.json"))
-    args = parser.parse_args()
-    if args.worker:
-        worker(float(args.worker[0]), args.worker[1])
-        return
-    mpirun = shutil.which("mpirun")
-    if mpirun is None:
-        sys.exit("bench_petsc: mpirun not on PATH (scripts/install_petsc.sh)")
-    runs = []
-    for spacing in args.spacings:
-        for ranks in args.ranks:
-            tmp = Path(args.out).with_suffix(f".{ranks}.{spacing}.tmp")
-            cmd = [mpirun, "--allow-run-as-root", "--oversubscribe", "-n", str(ranks)]
-            cmd += [sys.executable, __file__, "--worker", str(spacing), str(tmp)]
-            subprocess.run(cmd, check=True, timeout=1800)
-            run = json.loads(tmp.read_text())
-            tmp.unlink()
-            print(json.dumps(run))
-            runs.append(run)
-    Path(args.out).write_text(json.dumps({"tol": TOL, "runs": runs}, indent=1) + "\n")
+    mpi.main(__file__, __doc__, worker, SPACINGS, OUT, TOL, TIMEOUT)
 
 
 if __name__ == "__main__":

@@ -963,47 +963,34 @@ class PieceSolver:
 
     def solve(self) -> tuple[np.ndarray, int, str]:
         """x on the free owned rows, iterations and reason (refined like the serial one)."""
-        from .petsc_backend import REFINE_STEPS, reason_name
+        from .petsc_backend import refined_solve
 
-        PETSc, s = self._k.PETSc, self.system
+        s = self.system
         b = s.rhs
         full = np.zeros(self.nloc)
         full[s.pos] = b * self.scale[s.pos]
         rhs = self.mat.createVecLeft()
         rhs.setArray(full)
         self.y.set(0.0)
-        rtol = self.ksp.getTolerances()[0]
         norm_b = float(np.sqrt(self.dcomm.allreduce([b @ b])[0]))
-        self.residual, its, x, name = float("inf"), 0, np.zeros(len(b)), "CONVERGED_ATOL"
+
+        def measure() -> tuple[np.ndarray, float, float]:
+            if norm_b == 0.0:
+                return np.zeros(len(b)), 0.0, 0.0
+            return self._measure(b, norm_b)
+
         try:
-            for step in range(REFINE_STEPS + 1):
-                self.ksp.setInitialGuessNonzero(step > 0)
-                self.ksp.solve(rhs, self.y)
-                reason = int(self.ksp.getConvergedReason())
-                its += int(self.ksp.getIterationNumber())
-                name = reason_name(PETSc, reason)
-                if reason < 0:
-                    raise SolverError(
-                        f"solver.petsc: {self.ksp_type} did not converge: {name} after {its} "
-                        f"iterations (solver.tol = {self._k.tol:g}, solver.maxiter = "
-                        f"{self._k.maxiter}); raise maxiter or tune the PETSc options"
-                    )
-                if norm_b == 0.0:
-                    self.residual = self.floor = 0.0
-                    break
-                last = self.residual
-                x, self.residual, self.floor = self._measure(b, norm_b)
-                if self.residual <= max(self._k.tol, self.floor) or (
-                    step and self.residual > 0.5 * last
-                ):
-                    break
-                current = self.ksp.getTolerances()[0]
-                self.ksp.setTolerances(rtol=max(current * 0.5 * self._k.tol / self.residual, 1e-15))
+            return refined_solve(
+                self,
+                rhs,
+                self.y,
+                measure,
+                self._k.tol,
+                self._k.maxiter,
+                "raise maxiter or tune the PETSc options",
+            )
         finally:
-            self.ksp.setTolerances(rtol=rtol)
-            self.ksp.setInitialGuessNonzero(False)
             rhs.destroy()
-        return x, its, name
 
     def destroy(self) -> None:
         for obj in (self.ksp, self.mat, self.halo, self.col_vec, self.y):

@@ -17,7 +17,8 @@ the solve (matrix products, GAMG setup and cycles, CG) is distributed. That is t
 path for scenes whose seeds are global (Lloyd, conforming rings, Poisson). Distributed
 *assembly*, where each rank builds only its partition's geometry and strain rows
 with a halo and no rank holds the whole K, is :mod:`staticdem.distributed`; it uses
-this module's KSP setup and options handling (``PetscSolver._setup_ksp``).
+this module's KSP setup and options handling (``PetscSolver._setup_ksp``) and its
+refined solve (:func:`refined_solve`).
 
 Options. ``options`` (a dict, keys with or without the leading ``-``) is put into
 PETSc's options database before ``KSPSetFromOptions``; an option that is also given on
@@ -287,53 +288,77 @@ class PetscSolver:
         y = self.mat.createVecRight()
         y.set(0.0)
         scatter, whole = PETSc.Scatter.toAll(y)
-        rtol = self.ksp.getTolerances()[0]
-        self.residual = float("inf")
         norm_b = float(np.linalg.norm(b))
-        its = 0
+
+        def measure() -> tuple[np.ndarray, float, float]:
+            scatter.scatter(y, whole, addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
+            x = (whole.getArray().copy() * self.scale)[lay.pos]
+            if norm_b == 0.0:
+                return x, 0.0, 0.0
+            residual = float(np.linalg.norm(self.K @ x - b)) / norm_b
+            return x, residual, residual_floor(self.K, x, norm_b)
+
         try:
-            # CG's tolerance is on the scaled residual ||D (b - K x)||; the project's is on
-            # ||b - K x||. While the unscaled residual is above tol and its rounding floor, CG
-            # goes on from x with a proportionally tighter rtol (at most REFINE_STEPS times,
-            # and not once it stagnates); the caller judges what is left, as for 'amg'.
-            for step in range(REFINE_STEPS + 1):
-                self.ksp.setInitialGuessNonzero(step > 0)
-                self.ksp.solve(rhs, y)
-                reason = int(self.ksp.getConvergedReason())
-                its += int(self.ksp.getIterationNumber())
-                name = reason_name(PETSc, reason)
-                if reason < 0:
-                    raise SolverError(
-                        f"solver.petsc: {self.ksp_type} did not converge: {name} after {its} "
-                        f"iterations (solver.tol = {self.tol:g}, solver.maxiter = {self.maxiter}); "
-                        "raise maxiter, tune the PETSc options (pc_gamg_threshold, "
-                        "mg_levels_ksp_max_it) or use 'direct'"
-                    )
-                scatter.scatter(
-                    y, whole, addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD
-                )
-                x = (whole.getArray().copy() * self.scale)[lay.pos]
-                if norm_b == 0.0:
-                    self.residual = self.floor = 0.0
-                    break
-                last, self.residual = self.residual, float(np.linalg.norm(self.K @ x - b)) / norm_b
-                self.floor = residual_floor(self.K, x, norm_b)
-                if self.residual <= max(self.tol, self.floor) or (
-                    step and self.residual > 0.5 * last  # stagnated: rounding, not CG, limits it
-                ):
-                    break
-                current = self.ksp.getTolerances()[0]
-                self.ksp.setTolerances(rtol=max(current * 0.5 * self.tol / self.residual, 1e-15))
+            return refined_solve(
+                self,
+                rhs,
+                y,
+                measure,
+                self.tol,
+                self.maxiter,
+                "raise maxiter, tune the PETSc options (pc_gamg_threshold, "
+                "mg_levels_ksp_max_it) or use 'direct'",
+            )
         finally:
-            self.ksp.setTolerances(rtol=rtol)
-            self.ksp.setInitialGuessNonzero(False)
             for obj in (scatter, whole, rhs, y):
                 obj.destroy()
-        return x, its, name
 
     def destroy(self) -> None:
         self.ksp.destroy()
         self.mat.destroy()
+
+
+def refined_solve(solver, rhs, y, measure, tol: float, maxiter: int, hint: str):
+    """Solve ``solver.ksp`` for ``rhs`` into ``y``, refined: (x, iterations, reason).
+
+    CG's tolerance is on the scaled residual ||D (b - K x)||; the project's is on
+    ||b - K x||. While the unscaled residual is above tol and its rounding floor, CG
+    goes on from x with a proportionally tighter rtol (at most REFINE_STEPS times,
+    and not once it stagnates); the caller judges what is left, as for 'amg'.
+
+    ``measure()`` gives (x, ||K x - b|| / ||b||, its rounding floor) after a KSP solve,
+    (x, 0, 0) when b = 0; ``solver.residual`` and ``solver.floor`` are set as it goes.
+    A negative converged reason raises SolverError, ending with ``hint``. The KSP's
+    rtol and initial-guess flag are restored afterwards.
+    """
+    PETSc, ksp = petsc_module(), solver.ksp
+    rtol = ksp.getTolerances()[0]
+    solver.residual = float("inf")
+    its = 0
+    try:
+        for step in range(REFINE_STEPS + 1):
+            ksp.setInitialGuessNonzero(step > 0)
+            ksp.solve(rhs, y)
+            reason = int(ksp.getConvergedReason())
+            its += int(ksp.getIterationNumber())
+            name = reason_name(PETSc, reason)
+            if reason < 0:
+                raise SolverError(
+                    f"solver.petsc: {solver.ksp_type} did not converge: {name} after {its} "
+                    f"iterations (solver.tol = {tol:g}, solver.maxiter = {maxiter}); {hint}"
+                )
+            last = solver.residual
+            x, solver.residual, solver.floor = measure()
+            if solver.residual <= max(tol, solver.floor) or (
+                step and solver.residual > 0.5 * last  # stagnated: rounding, not CG, limits it
+            ):
+                break
+            current = ksp.getTolerances()[0]
+            ksp.setTolerances(rtol=max(current * 0.5 * tol / solver.residual, 1e-15))
+    finally:
+        ksp.setTolerances(rtol=rtol)
+        ksp.setInitialGuessNonzero(False)
+    return x, its, name
 
 
 def solve_petsc(
