@@ -60,7 +60,13 @@ def one_run(n: int, method: str) -> dict:
         "iterations": sub["iterations"],
         "convergence_factor": sub["convergence_factor"],
         "residual": result.solution.residual,
-        "seconds": {"geometry": geometry, **result.timings},
+        "seconds": {
+            "geometry": geometry,
+            **result.timings,
+            "solver_setup": sub["setup_seconds"],
+            "iterations": sub["solve_seconds"],
+        },
+        "residual_floor": result.solution.residual_floor,
         "links_per_second": asm.n_links / result.timings["assembly"],
         "peak_memory_gib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**20,
     }
@@ -116,7 +122,8 @@ def main() -> None:
             print(
                 f"{method:>6} {row['n_particles']:>9} particles: geometry {s['geometry']:7.2f} s, "
                 f"assembly {s['assembly']:6.2f} s ({row['links_per_second'] / 1e6:.2f} M links/s), "
-                f"solve {s['solve']:7.2f} s ({row['iterations']} it), peak {row['peak_memory_gib']:.2f} GiB",
+                f"solve {s['solve']:7.2f} s (setup {s['solver_setup']:.2f} s, {row['iterations']} it), "
+                f"peak {row['peak_memory_gib']:.2f} GiB",
                 flush=True,
             )
             write_json(args.out, summary(rows))

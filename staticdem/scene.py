@@ -360,7 +360,9 @@ def solve_subsystems(
     reports, num, den, floor_num = [], 0.0, 0.0, 0.0
     iters, factors = 0, []
     for system in systems:
+        t_setup = time.perf_counter()
         solver = LinearSolver(system.K, settings, modes[system.dofs], system.dofs)
+        t_iterate = time.perf_counter()
         x, rep = solver.solve(system.rhs)
         u[system.dofs] = x
         norm_b = float(np.linalg.norm(system.rhs))
@@ -381,6 +383,8 @@ def solve_subsystems(
                 "reason": rep.reason,
                 "strain_rows": system.rows_kept,
                 "strain_rows_total": system.rows_total,
+                "setup_seconds": t_iterate - t_setup,
+                "solve_seconds": time.perf_counter() - t_iterate,
             }
         )
     residual = float(np.sqrt(num / den)) if den else 0.0

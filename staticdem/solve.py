@@ -24,6 +24,7 @@ from .supports import Constraints
 
 SOLVERS = ("direct", "amg", "matrix_free", "petsc")
 REFINEMENT_STEPS = 5
+COARSE_DOFS = 500  # AMG coarsens until at most this many DOFs are left
 MOTION_NAMES = (
     "translation x",
     "translation y",
@@ -238,7 +239,7 @@ class LinearSolver:
         else:
             self._scale = 1.0 / np.sqrt(self.K.diagonal())
             self._a = self._scaled(self.K)
-            self._ml = _hierarchy(self._a, self.near_null / self._scale[:, None])
+            self._ml = _hierarchy(self._a, self.near_null / self._scale[:, None], self.dofs)
 
     def _scaled(self, K):
         d = sp.diags(self._scale)
@@ -302,54 +303,35 @@ class LinearSolver:
 
     def _amg(self, b):
         """AMG-preconditioned CG; x is None when CG did not reach the tolerance."""
-        from pyamg.krylov import cg
-
-        residuals: list[float] = []
         d = self._scale
-        # CG on this K, preconditioned by the hierarchy (which may be a previous K's)
-        y, _ = cg(
-            self._a,
-            d * b,
-            M=self._ml.aspreconditioner(cycle="V"),
-            tol=0.5 * self.settings.tol,
-            maxiter=self.settings.maxiter,
-            residuals=residuals,
+        # CG on this K (Jacobi-scaled), preconditioned by the hierarchy, which may be a
+        # previous K's; the acceptance test is on the unscaled residual of K x = b
+        precondition = self._ml.aspreconditioner(cycle="V")
+        y, iters, factor = pcg(
+            self._a, d * b, precondition, lambda y: self._accepts(d * y, b), self.settings
         )
-        iters = max(len(residuals) - 1, 0)
-        factor = (
-            (residuals[-1] / residuals[0]) ** (1.0 / iters) if iters and residuals[0] > 0 else 0.0
-        )
-        x = d * y
-        norm_b = np.linalg.norm(b)
-        ok = np.all(np.isfinite(x)) and np.linalg.norm(self.K @ x - b) <= norm_b * max(
-            self.settings.tol, residual_floor(self.K, x, norm_b)
-        )
-        return (x if ok else None), iters, factor
+        return (None if y is None else d * y), iters, factor
 
     def _jacobi_cg(self, b):
         """CG preconditioned by the diagonal, on the operator: no matrix is formed."""
         inv_diag = 1.0 / self.K.diagonal()
-        op = spl.LinearOperator(self.K.shape, matvec=lambda v: self.K @ v, dtype=float)
-        prec = spl.LinearOperator(self.K.shape, matvec=lambda v: inv_diag * v, dtype=float)
-        count = [0]
-
-        def step(_xk):
-            count[0] += 1
-
-        x, info = spl.cg(
-            op,
-            b,
-            rtol=0.5 * self.settings.tol,
-            maxiter=self.settings.maxiter,
-            M=prec,
-            callback=step,
+        x, iters, _ = pcg(
+            self.K, b, lambda r: inv_diag * r, lambda x: self._accepts(x, b), self.settings
         )
-        if info != 0:
+        if x is None:
             raise SolverError(
                 f"solver.matrix_free: Jacobi-CG did not reach solver.tol = {self.settings.tol:g} in "
-                f"{count[0]} iterations; raise solver.maxiter or use 'amg' or 'direct'"
+                f"{iters} iterations; raise solver.maxiter or use 'amg' or 'direct'"
             )
-        return x, count[0], None
+        return x, iters, None
+
+    def _accepts(self, x: np.ndarray, b: np.ndarray) -> bool:
+        """The test of :meth:`_report`: residual within tol, or at the rounding floor."""
+        norm_b = float(np.linalg.norm(b))
+        residual = float(np.linalg.norm(self.K @ x - b)) / norm_b
+        return bool(np.isfinite(residual)) and residual <= max(
+            self.settings.tol, residual_floor(self.K, x, norm_b)
+        )
 
     def _report(self, x, b, norm_b, iters, factor) -> SolveReport:
         if not np.all(np.isfinite(x)):
@@ -369,6 +351,51 @@ class LinearSolver:
                 f"{self.settings.tol:g} (and above the rounding floor {floor:.2g})"
             )
         return SolveReport(self.method, residual, floor, iters, factor, self.reason)
+
+
+def pcg(a, b: np.ndarray, precondition, accepts, settings: SolverSettings):
+    """Preconditioned conjugate gradients that stop where the answer is acceptable.
+
+    The recurrence runs until its residual is below ``settings.tol`` relative to b.
+    Then ``accepts(x)`` judges the true residual, which the recurrence tracks only up
+    to rounding. While it refuses, CG restarts from x on the true residual
+    (residual replacement) with a tenth of that residual as the next target. When a
+    restart finds the true residual no lower than half the previous one, x is at the
+    rounding floor and CG stops: iterating on would only drift.
+
+    Returns (x or None, iterations, mean convergence factor per iteration).
+    """
+    norm_b = float(np.linalg.norm(b))
+    x = np.zeros_like(b)
+    r = b.copy()
+    z = precondition(r)
+    p = z.copy()
+    rz = float(r @ z)
+    target, last_true, it = settings.tol, np.inf, 0
+    for it in range(1, settings.maxiter + 1):
+        ap = a @ p
+        alpha = rz / float(p @ ap)
+        x += alpha * p
+        r -= alpha * ap
+        rel = float(np.linalg.norm(r)) / norm_b
+        if not np.isfinite(rel):
+            return None, it, 1.0
+        if rel <= target:
+            if accepts(x):
+                return x, it, rel ** (1.0 / it)
+            r = b - a @ x
+            true = float(np.linalg.norm(r)) / norm_b
+            if true > 0.5 * last_true:
+                break
+            last_true, target = true, 0.1 * min(target, true)
+            z = precondition(r)
+            p, rz = z.copy(), float(r @ z)
+            continue
+        z = precondition(r)
+        rz, rz_old = float(r @ z), rz
+        p = z + (rz / rz_old) * p
+    true = float(np.linalg.norm(b - a @ x)) / norm_b
+    return None, it, true ** (1.0 / it) if true > 0 else 0.0
 
 
 def residual_floor(kff: sp.csr_matrix, x: np.ndarray, norm_b: float) -> float:
@@ -409,11 +436,38 @@ def _refine(kff, lu, b: np.ndarray, tol: float) -> np.ndarray:
     return x
 
 
-def _hierarchy(a: sp.csr_matrix, near_null: np.ndarray):
+def _hierarchy(a: sp.csr_matrix, near_null: np.ndarray, dofs: np.ndarray):
+    """pyamg's smoothed aggregation of whole particles, with energy-minimising prolongation.
+
+    Measured on the bending subsystem of a plate under pressure (docs/performance.md):
+    aggregating particles (a BSR matrix with one block per particle) instead of single
+    DOFs halves the operator complexity (1.16 against 2.27), and energy-minimising
+    prolongation, unlike Jacobi smoothing, makes that hierarchy converge (48 CG
+    iterations at 10k particles, against 110 for scalar aggregation).
+    """
     import pyamg
 
+    block = particle_block_size(dofs)
+    if block > 1:
+        a = a.tobsr(blocksize=(block, block))
     # a sparse LU of the coarsest level: pyamg's default dense pseudo-inverse costs
     # seconds once the near-null space has the plate's six modes
     return pyamg.smoothed_aggregation_solver(
-        a, B=near_null, symmetry="symmetric", max_coarse=500, coarse_solver="splu"
+        a,
+        B=near_null,
+        symmetry="symmetric",
+        smooth=("energy", {"krylov": "cg", "maxiter": 2, "degree": 1, "weighting": "local"}),
+        max_coarse=COARSE_DOFS // block,  # pyamg counts blocks
+        coarse_solver="splu",
     )
+
+
+def particle_block_size(dofs: np.ndarray) -> int:
+    """k when ``dofs`` are whole particles' k DOFs each (consecutive, same types), else 1."""
+    types = np.unique(dofs % 6)
+    k = types.size
+    if dofs.size % k:
+        return 1
+    blocks = dofs.reshape(-1, k)
+    whole = np.all(blocks // 6 == blocks[:, :1] // 6) and np.all(blocks % 6 == types)
+    return k if whole else 1

@@ -26,6 +26,7 @@ from scipy.sparse.csgraph import connected_components
 
 from .assembly import DOF_NAMES
 from .effects import EFFECTS, Strain
+from .effects.base import stack_rows
 from .errors import SingularSystemError
 from .material import Material
 
@@ -92,13 +93,12 @@ def clean(strain: Strain) -> Strain:
 
 def restrict_columns(c: sp.csr_matrix, local: np.ndarray) -> sp.csr_matrix:
     """C with only the columns where ``local >= 0``, renumbered to ``local``, by rows."""
-    new = local[c.indices]
-    keep = new >= 0
-    counts = np.add.reduceat(keep, c.indptr[:-1]) if c.nnz else np.zeros(c.shape[0], int)
-    counts[np.diff(c.indptr) == 0] = 0  # reduceat repeats the next value for empty rows
-    indptr = np.concatenate([[0], np.cumsum(counts)])
+    new = local.astype(c.indices.dtype)[c.indices]
+    kept = np.flatnonzero(new >= 0)
+    # the kept entries before each row start; np.cumsum of a boolean mask is slow
+    indptr = np.searchsorted(kept, c.indptr).astype(c.indptr.dtype)
     return sp.csr_matrix(
-        (c.data[keep], new[keep], indptr), shape=(c.shape[0], int(local.max()) + 1)
+        (c.data[kept], new[kept], indptr), shape=(c.shape[0], int(local.max()) + 1)
     )
 
 
@@ -133,7 +133,7 @@ def build_subsystems(
     check_stiffness(strains, held_mask)
     loaded = (f != 0) | (held_mask & (held_values != 0))
     # all effects' rows in one operator: one product per group instead of one per effect
-    c_all = sp.vstack([s.operator for s in strains], format="csr")
+    c_all = stack_rows([s.operator for s in strains])
     w_all = np.concatenate([s.weights for s in strains])
     systems, idle = [], []
     for types in groups:

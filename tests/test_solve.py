@@ -16,7 +16,14 @@ from staticdem.effects import EFFECTS, Options
 from staticdem.errors import SceneError, SingularSystemError
 from staticdem.material import Material
 from staticdem.scene import load_scene, run
-from staticdem.solve import SolverSettings, check_supports, free_rigid_motions, solve
+from staticdem.solve import (
+    SolverSettings,
+    check_supports,
+    free_rigid_motions,
+    particle_block_size,
+    pcg,
+    solve,
+)
 from staticdem.supports import constraints, load_vector
 
 PLATE = {
@@ -225,6 +232,54 @@ def test_amg_that_cannot_reach_tol_falls_back_to_direct_with_a_warning():
     assert sol.residual <= max(1e-12, sol.residual_floor)
     reference = solve(k, f, held, SolverSettings("direct", 1e-12), asm.positions)
     assert np.linalg.norm(sol.u - reference.u) <= 1e-10 * np.linalg.norm(reference.u)
+
+
+def test_amg_below_the_rounding_floor_stops_there_instead_of_diverging():
+    # tol = 1e-15 is below what doubles can resolve for this K: CG reaches the rounding
+    # floor, which the solver accepts, instead of iterating on into divergence
+    asm = plate_assembly()
+    held = constraints(asm, plate_scene()["supports"])
+    f = load_vector(asm, plate_scene()["loads"], 1.0)
+    k = stiffness(asm, Material(1.0e7, 0.3), tuple(EFFECTS), Options(clamped=held.clamped))
+    sol = solve(k, f, held, SolverSettings("amg", 1e-15, 500), asm.positions)
+    assert sol.method == "amg"
+    assert 1e-15 < sol.residual <= sol.residual_floor
+    assert sol.iterations < 500
+    reference = solve(k, f, held, SolverSettings("direct", 1e-12), asm.positions)
+    assert np.linalg.norm(sol.u - reference.u) <= 1e-10 * np.linalg.norm(reference.u)
+
+
+def test_pcg_matches_a_dense_solve_and_reports_its_iterations():
+    rng = np.random.default_rng(3)
+    q = rng.standard_normal((40, 40))
+    a = q @ q.T + 40 * np.eye(40)
+    b = rng.standard_normal(40)
+    exact = np.linalg.solve(a, b)
+    settings = SolverSettings("amg", 1e-10, 100)
+
+    def accepts(x):
+        return np.linalg.norm(a @ x - b) <= 1e-10 * np.linalg.norm(b)
+
+    x, iters, factor = pcg(a, b, lambda r: r / np.diag(a), accepts, settings)
+    assert np.allclose(x, exact, rtol=1e-8, atol=0)
+    assert 1 < iters <= 40 and 0 < factor < 1
+    # an answer that is never acceptable ends in None at maxiter, not in an exception
+    x, iters, _ = pcg(a, b, lambda r: r, lambda x: False, SolverSettings("amg", 1e-10, 7))
+    assert x is None and iters == 7
+
+
+@pytest.mark.parametrize(
+    ("dofs", "block"),
+    [
+        (np.array([2, 3, 4, 8, 9, 10]), 3),  # two particles' bending DOFs
+        (np.arange(12), 6),
+        (np.array([2, 3, 4, 9, 10]), 1),  # particle 1 has its uz held
+        (np.array([3, 4, 8, 9]), 1),  # same count, different types per particle
+        (np.array([2, 8, 14]), 1),  # one type: scalar aggregation is already per particle
+    ],
+)
+def test_particle_block_size(dofs, block):
+    assert particle_block_size(dofs) == block
 
 
 @pytest.mark.parametrize(
