@@ -112,7 +112,10 @@ def main() -> None:
                 row = {
                     "n_particles": n,
                     "method": method,
-                    "error": exc.stderr.strip().splitlines()[-1],
+                    # a child killed by a signal leaves no stderr
+                    "error": (exc.stderr.strip().splitlines() or [f"exit status {exc.returncode}"])[
+                        -1
+                    ],
                 }
             rows.append(row | {"requested": n, "requested_method": method})
             if "error" in row:

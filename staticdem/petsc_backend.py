@@ -23,7 +23,8 @@ refined solve (:func:`refined_solve`).
 Options. ``options`` (a dict, keys with or without the leading ``-``) is put into
 PETSc's options database before ``KSPSetFromOptions``; an option that is also given on
 the command line (``python run.py -ksp_monitor``) keeps the command line's value. The
-defaults are ``-ksp_type cg -pc_type gamg`` with the tolerance below.
+defaults are ``-ksp_type cg -pc_type gamg -pc_gamg_threshold 0.005`` with the tolerance
+below.
 
 Results. ``solve`` returns x gathered on every rank, the iteration count and the
 KSP's converged reason by name; a negative reason (diverged, or out of iterations)
@@ -44,6 +45,11 @@ from .errors import SolverError
 from .solve import residual_floor
 
 REFINE_STEPS = 3
+#: Defaults under the scene's [solver.options] and the command line. PETSc 3.18's
+#: GAMG threshold of 0 coarsens a plate's bending system about 19x per level; 0.005
+#: cuts CG from 189 to 46 iterations and setup + solve from 39 s to 17 s on 241k
+#: bending DOFs, 2 ranks (docs/scaling.md).
+DEFAULT_OPTIONS = {"pc_gamg_threshold": 0.005}
 INSTALL_HINT = (
     "solver.petsc: petsc4py is not installed; install the extra staticdem[petsc] "
     "(scripts/install_petsc.sh builds it against Debian's libpetsc-real-dev)"
@@ -239,7 +245,7 @@ class PetscSolver:
         ksp.getPC().setType(PETSc.PC.Type.GAMG)
         ksp.setNormType(PETSc.KSP.NormType.UNPRECONDITIONED)
         ksp.setTolerances(rtol=0.5 * self.tol, atol=0.0, max_it=self.maxiter)
-        added = self._push_options(options or {})
+        added = self._push_options(DEFAULT_OPTIONS | (options or {}))
         try:
             ksp.setFromOptions()
             ksp.setUp()
