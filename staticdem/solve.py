@@ -24,7 +24,11 @@ from .supports import Constraints
 
 SOLVERS = ("direct", "amg", "matrix_free", "petsc")
 REFINEMENT_STEPS = 5
-COARSE_DOFS = 500  # AMG coarsens until at most this many DOFs are left
+#: AMG coarsens until at most max(COARSE_DOFS, n / COARSE_FRACTION) DOFs are left, which
+#: sparse LU solves. A fourth, tiny level costs convergence: at 300k and 1M plate
+#: particles CG needs 95 and 75 iterations with it, 29 and 29 without (docs/performance.md).
+COARSE_DOFS = 500
+COARSE_FRACTION = 200
 MOTION_NAMES = (
     "translation x",
     "translation y",
@@ -443,7 +447,8 @@ def _hierarchy(a: sp.csr_matrix, near_null: np.ndarray, dofs: np.ndarray):
     aggregating particles (a BSR matrix with one block per particle) instead of single
     DOFs halves the operator complexity (1.16 against 2.27), and energy-minimising
     prolongation, unlike Jacobi smoothing, makes that hierarchy converge (48 CG
-    iterations at 10k particles, against 110 for scalar aggregation).
+    iterations at 10k particles, against 110 for scalar aggregation). The coarsest
+    level keeps about n/200 DOFs, so that a 1M-particle plate has three levels.
     """
     import pyamg
 
@@ -457,7 +462,7 @@ def _hierarchy(a: sp.csr_matrix, near_null: np.ndarray, dofs: np.ndarray):
         B=near_null,
         symmetry="symmetric",
         smooth=("energy", {"krylov": "cg", "maxiter": 2, "degree": 1, "weighting": "local"}),
-        max_coarse=COARSE_DOFS // block,  # pyamg counts blocks
+        max_coarse=max(COARSE_DOFS, a.shape[0] // COARSE_FRACTION) // block,  # in blocks
         coarse_solver="splu",
     )
 
