@@ -26,7 +26,6 @@ from scipy.sparse.csgraph import connected_components
 
 from .assembly import DOF_NAMES
 from .effects import EFFECTS, Strain
-from .effects.base import stack_rows
 from .errors import SingularSystemError
 from .material import Material
 
@@ -133,7 +132,7 @@ def build_subsystems(
     check_stiffness(strains, held_mask)
     loaded = (f != 0) | (held_mask & (held_values != 0))
     # all effects' rows in one operator: one product per group instead of one per effect
-    c_all = stack_rows([s.operator for s in strains])
+    c_all = sp.vstack([s.operator for s in strains], format="csr")
     w_all = np.concatenate([s.weights for s in strains])
     systems, idle = [], []
     for types in groups:

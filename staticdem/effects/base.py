@@ -91,25 +91,6 @@ def link_rows(asm: Assembly, ua, ta, ub, tb) -> sp.csr_matrix:
     )
 
 
-def stack_rows(operators: list[sp.csr_matrix]) -> sp.csr_matrix:
-    """The rows of several CSR operators with the same columns, one under another.
-
-    The same as ``scipy.sparse.vstack``, by concatenating the CSR arrays directly.
-    """
-    offsets = np.cumsum([0] + [c.nnz for c in operators])
-    indptr = np.concatenate(
-        [[0]] + [c.indptr[1:] + off for c, off in zip(operators, offsets, strict=False)]
-    )
-    return sp.csr_matrix(
-        (
-            np.concatenate([c.data for c in operators]),
-            np.concatenate([c.indices for c in operators]),
-            indptr,
-        ),
-        shape=(sum(c.shape[0] for c in operators), operators[0].shape[1]),
-    )
-
-
 def incidence(asm: Assembly) -> sp.csr_matrix:
     """(N, M) matrix with a 1 at (A, link) and (B, link): sums link terms per particle."""
     m = asm.n_links

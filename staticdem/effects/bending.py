@@ -10,11 +10,12 @@ J, which the paper does not define, is chosen by ``Options.torsion``.
 from __future__ import annotations
 
 import numpy as np
+import scipy.sparse as sp
 
 from ..errors import SceneError
 from ..geometry import Assembly
 from ..material import Material
-from .base import TORSION_CHOICES, Options, Strain, link_rows, rotate, stack_rows
+from .base import TORSION_CHOICES, Options, Strain, link_rows, rotate
 
 NAME = "bending"
 
@@ -44,7 +45,7 @@ def strain(asm: Assembly, material: Material, options: Options) -> Strain:
     rows = [link_rows(asm, None, -e, None, e) for e in axes]
     k = material.Ks / asm.distances
     weights = np.concatenate([k * m for m in _moments(asm, options)])
-    return Strain(NAME, stack_rows(rows), weights)
+    return Strain(NAME, sp.vstack(rows).tocsr(), weights)
 
 
 def energy(

@@ -10,10 +10,11 @@ delta = u_B - u_A + theta_B x (P - B) - theta_A x (P - A).
 from __future__ import annotations
 
 import numpy as np
+import scipy.sparse as sp
 
 from ..geometry import Assembly
 from ..material import Material
-from .base import Options, Strain, lever_point, link_rows, rotate, shear_reduction, stack_rows
+from .base import Options, Strain, lever_point, link_rows, rotate, shear_reduction
 
 NAME = "shear"
 
@@ -35,7 +36,9 @@ def strain(asm: Assembly, material: Material, options: Options) -> Strain:
     ]
     k = material.Ks * asm.areas / asm.distances
     factor = stiffness_factors(asm, options)
-    return Strain(NAME, stack_rows(rows), np.concatenate([k * factor[:, 0], k * factor[:, 1]]))
+    return Strain(
+        NAME, sp.vstack(rows).tocsr(), np.concatenate([k * factor[:, 0], k * factor[:, 1]])
+    )
 
 
 def energy(

@@ -14,7 +14,7 @@ import scipy.sparse as sp
 
 from ..geometry import Assembly
 from ..material import Material
-from .base import Options, Strain, incidence, link_rows, rotate, rotation_volumes, stack_rows
+from .base import Options, Strain, incidence, link_rows, rotate, rotation_volumes
 
 NAME = "volumetric_bending"
 
@@ -30,7 +30,7 @@ def strain(asm: Assembly, material: Material, options: Options) -> Strain:
     for k in range(3):
         g = ds[:, None] * s[:, [k]] * t - dt[:, None] * t[:, [k]] * s  # d u_k / d dtheta
         rows.append(gather @ link_rows(asm, None, -g, None, g))
-    return Strain(NAME, stack_rows(rows), np.tile(material.Kv * vtheta, 3))
+    return Strain(NAME, sp.vstack(rows).tocsr(), np.tile(material.Kv * vtheta, 3))
 
 
 def energy(
