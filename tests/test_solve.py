@@ -393,3 +393,31 @@ def test_block_solution_direct_matches_amg():
         direct.solution.u
     )
     assert direct.displacement[:, 2].min() < 0
+
+
+def test_amg_on_a_10k_particle_plate_converges_without_fallback():
+    # the bench_scaling.py plate at 10k particles: 75 CG iterations measured with
+    # whole-particle aggregation; scalar aggregation took 110, and pyamg's own CG
+    # drifted past the rounding floor into divergence from 30k particles on
+    from staticdem import seeds
+    from staticdem.geometry import plate
+
+    spacing = 0.22
+    points = seeds.jitter(seeds.lattice([-11, -11], [11, 11], spacing), spacing, 0.25, seed=0)
+    asm = plate(points, [[-11, -11], [11, -11], [11, 11], [-11, 11]], 0.1)
+    data = {
+        "geometry": {"kind": "plate", "size": [22.0, 22.0], "thickness": 0.1},
+        "material": {"E": 1.0e7, "nu": 0.25},
+        "supports": [{"kind": "clamped", "outside_circle": {"radius": 10.0}}],
+        "loads": [{"type": "pressure", "value": 1.0}],
+    }
+    results = {
+        method: run(load_scene(data | {"solver": {"method": method}}), assembly=asm)
+        for method in ("amg", "direct")
+    }
+    amg = results["amg"].solution
+    assert amg.method == "amg"
+    assert amg.iterations <= 90
+    assert amg.residual <= max(1e-8, amg.residual_floor)
+    u_d = results["direct"].solution.u
+    assert np.linalg.norm(amg.u - u_d) <= 1e-6 * np.linalg.norm(u_d)
