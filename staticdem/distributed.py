@@ -48,8 +48,10 @@ Pipeline, per rank
    GAMG exactly as in :mod:`staticdem.petsc_backend`, with the rigid (and curvature)
    modes about the *global* centroid, orthonormalised by an all-reduced Gram matrix.
 7. **Output.** Rank 0 writes ``summary.json``; every rank writes its owned particles
-   to ``fields.rankNNNN.npz`` (no duplication). Probes gather only the particles
-   within the probe radius.
+   to ``fields.rankNNNN.npz`` and their cells to ``particles.rankNNNN.vtu`` (no
+   duplication; ``particle_id`` is the global number), and rank 0 indexes the VTU
+   pieces in ``particles.pvtu``. Probes gather only the particles within the probe
+   radius.
 
 What is refused (one-line SceneError naming the key): seeds that are global by
 nature, namely ``method = "poisson"``, ``lloyd > 0``, ``rings``, ``rows``, jitter with
@@ -1062,29 +1064,73 @@ class DistributedResult:
         }
 
     def write(self, out: Path) -> list[Path]:
-        """Rank 0 writes summary.json; every rank writes its owned particles' fields."""
-        from .io import write_json, write_npz
+        """Rank 0 writes summary.json and particles.pvtu; every rank its owned particles.
+
+        Every rank writes ``fields.rankNNNN.npz`` and ``particles.rankNNNN.vtu`` (the
+        owned cells with the serial ``particles.vtu`` fields, ``particle_id`` the global
+        number); once all are written, rank 0 writes the ``particles.pvtu`` index. A
+        write that fails on one rank is raised on every rank (no rank left waiting).
+        """
+        from .io import restrict, write_json, write_npz, write_pvtu, write_vtu
 
         out = Path(out)
-        if self.comm.rank == 0:
-            out.mkdir(parents=True, exist_ok=True)
-        self.comm.barrier()
-        pc = self.piece
+        rank, pc = self.comm.rank, self.piece
         own = slice(pc.first, pc.first + pc.n_owned)
-        written = [
-            write_npz(
-                out / f"fields.rank{self.comm.rank:04d}.npz",
-                gid=pc.gid[own],
-                lattice_index=pc.lattice_index[own],
-                positions=pc.asm.positions[own],
-                displacement=self.displacement,
-                supported=self.supported,
-            )
-        ]
-        if self.comm.rank == 0:
-            written.append(write_json(out / "summary.json", self.summary()))
-        self.comm.barrier()
-        return written
+
+        def pieces() -> list[Path]:
+            return [
+                write_npz(
+                    out / f"fields.rank{rank:04d}.npz",
+                    gid=pc.gid[own],
+                    lattice_index=pc.lattice_index[own],
+                    positions=pc.asm.positions[own],
+                    displacement=self.displacement,
+                    supported=self.supported,
+                ),
+                write_vtu(
+                    out / vtu_piece_name(rank),
+                    restrict(pc.asm, np.arange(own.start, own.stop)),
+                    {
+                        "displacement": self.displacement[:, :3],
+                        "rotation": self.displacement[:, 3:],
+                        "supported": self.supported.astype(float),
+                    },
+                    particle_ids=pc.gid[own],
+                ),
+            ]
+
+        def index() -> list[Path]:
+            sources = [vtu_piece_name(r) for r in range(self.comm.size)]
+            return [
+                write_json(out / "summary.json", self.summary()),
+                write_pvtu(out / "particles.pvtu", sources, out / vtu_piece_name(0)),
+            ]
+
+        def on_root(fn):
+            return lambda: fn() if rank == 0 else []
+
+        # each stage ends with an all-ranks agreement, so every piece is on disk
+        # before the index names it
+        _writing(self.comm, on_root(lambda: out.mkdir(parents=True, exist_ok=True) or []))
+        written = _writing(self.comm, pieces)
+        return written + _writing(self.comm, on_root(index))
+
+
+def _writing(comm: Comm, fn) -> list[Path]:
+    """:func:`guarded` for output: an OSError or ValueError on one rank fails them all."""
+
+    def attempt():
+        try:
+            return fn()
+        except (OSError, ValueError) as exc:
+            raise StaticDemError(f"distributed output on rank {comm.rank}: {exc}") from exc
+
+    return guarded(comm, attempt)
+
+
+def vtu_piece_name(rank: int) -> str:
+    """The file name of rank ``rank``'s VTU piece (``particles.rankNNNN.vtu``)."""
+    return f"particles.rank{rank:04d}.vtu"
 
 
 def read_fields(out: Path) -> dict[str, np.ndarray]:

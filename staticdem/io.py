@@ -1,4 +1,4 @@
-"""Atomic file output (JSON, NPZ) and VTU export of assemblies via meshio.
+"""Atomic file output (JSON, NPZ) and VTU/PVTU export of assemblies via meshio.
 
 Every writer goes through :func:`atomic_path`: the data is written to a fresh file in
 the target's directory, flushed to disk and only then renamed onto the target, so a
@@ -9,10 +9,12 @@ earlier good one.
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import itertools
 import json
 import os
 import secrets
+import xml.etree.ElementTree as ET
 from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import IO, Any
@@ -169,7 +171,10 @@ def write_npz(path: PathLike, **arrays: np.ndarray) -> Path:
 
 
 def write_vtu(
-    path: PathLike, asm: Assembly, particle_data: dict[str, np.ndarray] | None = None
+    path: PathLike,
+    asm: Assembly,
+    particle_data: dict[str, np.ndarray] | None = None,
+    particle_ids: np.ndarray | None = None,
 ) -> Path:
     """Write the assembly's cells as VTK polyhedra with per-particle fields.
 
@@ -180,6 +185,9 @@ def write_vtu(
     asm : Assembly
     particle_data : dict, optional
         Extra cell fields, each of shape (N,) or (N, k), indexed by particle.
+    particle_ids : (N,) int array, optional
+        The ``particle_id`` field; by default the particle's index in ``asm``
+        (a distributed piece passes its global particle numbers).
 
     Returns
     -------
@@ -201,8 +209,13 @@ def write_vtu(
     fields = {
         "volume": asm.volumes,
         "contact_volume": asm.contact_volumes,
-        "particle_id": np.arange(asm.n_particles),
+        "particle_id": np.arange(asm.n_particles) if particle_ids is None else particle_ids,
     }
+    if np.shape(fields["particle_id"]) != (asm.n_particles,):
+        raise ValueError(
+            f"particle_ids: expected shape ({asm.n_particles},), "
+            f"got {np.shape(fields['particle_id'])}"
+        )
     fields |= _checked_fields(particle_data, asm.n_particles, "particle_data", fields)
     mesh = meshio.Mesh(
         np.asarray(asm.vertices, dtype=float),
@@ -210,6 +223,136 @@ def write_vtu(
         cell_data={name: [_vtu_array(a)[order]] for name, a in fields.items()},
     )
     return _write_mesh(path, mesh)
+
+
+def restrict(asm: Assembly, keep: np.ndarray) -> Assembly:
+    """The assembly of the particles ``keep`` alone, in their original order.
+
+    Parameters
+    ----------
+    asm : Assembly
+    keep : (N,) bool mask or array of particle indices
+
+    Returns
+    -------
+    Assembly
+        The kept particles (renumbered 0..n-1 in ascending original index), the links
+        between two kept particles, the free faces of kept cells, and every face ring
+        of a kept cell; a face shared with a dropped cell keeps only its kept cell, and
+        the vertices are compacted to those the kept rings use. A kept cell's
+        polyhedron is therefore unchanged (for :func:`write_vtu`).
+    """
+    keep = np.asarray(keep)
+    if keep.dtype == bool:
+        if keep.shape != (asm.n_particles,):
+            raise ValueError(f"restrict: mask of shape {keep.shape}, expected ({asm.n_particles},)")
+        idx = np.flatnonzero(keep)
+    else:
+        idx = np.unique(keep.astype(np.int64))
+        if idx.size and (idx[0] < 0 or idx[-1] >= asm.n_particles):
+            raise ValueError(f"restrict: particle indices outside 0..{asm.n_particles - 1}")
+    new = np.full(asm.n_particles + 1, -1, np.int64)  # slot -1 maps "no cell" to -1
+    new[idx] = np.arange(idx.size)
+    links = new[asm.links]
+    lk = (links >= 0).all(axis=1)
+    free = new[asm.free_cells] >= 0
+    fc = new[asm.face_cells]
+    faces = (fc >= 0).any(axis=1)
+    fc = fc[faces]
+    swap = fc[:, 0] < 0  # the kept cell goes first, as for a boundary face
+    fc[swap] = fc[swap][:, ::-1]
+    counts = np.diff(asm.face_ptr)
+    ring = asm.face_vertices[np.repeat(faces, counts)]
+    used, face_vertices = np.unique(ring, return_inverse=True)
+    face_ptr = np.concatenate([[0], np.cumsum(counts[faces])])
+    per_link = {
+        name: getattr(asm, name)[lk]
+        for name in (
+            "areas", "centroids", "normals", "axis_s", "axis_t", "inertia_s", "inertia_t",
+            "distances", "thickness_moment", "shear_thickness",
+        )
+    }  # fmt: skip
+    return dataclasses.replace(
+        asm,
+        positions=asm.positions[idx],
+        volumes=asm.volumes[idx],
+        contact_volumes=asm.contact_volumes[idx],
+        links=links[lk].astype(asm.links.dtype),
+        **per_link,
+        free_cells=new[asm.free_cells[free]].astype(asm.free_cells.dtype),
+        free_areas=asm.free_areas[free],
+        free_centroids=asm.free_centroids[free],
+        free_normals=asm.free_normals[free],
+        vertices=asm.vertices[used],
+        face_ptr=face_ptr.astype(asm.face_ptr.dtype),
+        face_vertices=face_vertices.reshape(-1).astype(asm.face_vertices.dtype),
+        face_cells=fc.astype(asm.face_cells.dtype),
+    )
+
+
+def vtu_arrays(path: PathLike) -> dict[str, list[dict[str, str]]]:
+    """The data-array declarations of a ``.vtu`` file, without decoding its data.
+
+    Returns
+    -------
+    dict
+        ``"VTKFile"``: the root's attributes (one dict in a list); ``"Points"``,
+        ``"PointData"``, ``"CellData"``: per array its ``Name`` (if any), ``type`` and
+        ``NumberOfComponents`` (``"1"`` when the file omits it). Streamed, so a large
+        piece is not held in memory.
+    """
+    out: dict[str, list[dict[str, str]]] = {"Points": [], "PointData": [], "CellData": []}
+    stack: list[str] = []
+    for event, elem in ET.iterparse(os.fspath(path), events=("start", "end")):
+        if event == "end":
+            stack.pop()
+            elem.clear()
+            continue
+        if elem.tag == "VTKFile":
+            out["VTKFile"] = [dict(elem.attrib)]
+        if elem.tag == "DataArray" and stack and stack[-1] in out:
+            decl = {k: elem.get(k) for k in ("Name", "type") if elem.get(k) is not None}
+            decl["NumberOfComponents"] = elem.get("NumberOfComponents", "1")
+            out[stack[-1]].append(decl)
+        stack.append(elem.tag)
+    return out
+
+
+def write_pvtu(path: PathLike, sources: list[str], piece: PathLike) -> Path:
+    """Write a ParaView parallel index (``PUnstructuredGrid``) of ``.vtu`` pieces.
+
+    Parameters
+    ----------
+    path : str or PathLike
+        Target ``.pvtu`` file.
+    sources : list of str
+        The pieces' file names, relative to ``path``'s folder, one ``<Piece>`` each.
+    piece : str or PathLike
+        One written piece: the ``PPoints``, ``PPointData`` and ``PCellData``
+        declarations (names, types, components) and the root's byte order and
+        header type are copied from it, so they match what meshio wrote.
+
+    Returns
+    -------
+    Path
+        ``path``, written atomically.
+    """
+    decl = vtu_arrays(piece)
+    root_attrib = {"type": "PUnstructuredGrid"}
+    for key in ("version", "byte_order", "header_type"):
+        if key in decl["VTKFile"][0]:
+            root_attrib[key] = decl["VTKFile"][0][key]
+    root = ET.Element("VTKFile", root_attrib)
+    grid = ET.SubElement(root, "PUnstructuredGrid", {"GhostLevel": "0"})
+    for tag in ("Points", "PointData", "CellData"):
+        section = ET.SubElement(grid, f"P{tag}")
+        for arrays in decl[tag]:
+            ET.SubElement(section, "PDataArray", arrays)
+    for source in sources:
+        ET.SubElement(grid, "Piece", {"Source": os.fspath(source)})
+    ET.indent(root)
+    text = '<?xml version="1.0"?>\n' + ET.tostring(root, encoding="unicode") + "\n"
+    return atomic_write(path, lambda fh: fh.write(text), mode="w")
 
 
 def write_links_vtu(

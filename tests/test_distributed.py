@@ -332,13 +332,17 @@ def _serial_fields(toml: str, tmp_path: Path):
     return scene, np.load(tmp_path / "serial" / "fields.npz")
 
 
-@pytest.mark.skipif(shutil.which("mpirun") is None, reason="mpirun is not on PATH (OpenMPI)")
-@pytest.mark.parametrize("toml", [PLATE_TOML, BLOCK_TOML], ids=["plate", "block"])
-def test_two_ranks_match_the_serial_solution(toml, tmp_path):
-    pytest.importorskip("petsc4py", reason="petsc4py is not installed (extra staticdem[petsc])")
-    import json
+@pytest.fixture(scope="module", params=[PLATE_TOML, BLOCK_TOML], ids=["plate", "block"])
+def two_ranks(request, tmp_path_factory):
+    """One serial run (direct) and one 2-rank mpirun of a scene, shared by the tests below.
 
-    scene, serial = _serial_fields(toml, tmp_path)
+    Returns (serial fields.npz, serial output folder, the 2-rank run's folder, its stdout).
+    """
+    if shutil.which("mpirun") is None:
+        pytest.skip("mpirun is not on PATH (OpenMPI)")
+    pytest.importorskip("petsc4py", reason="petsc4py is not installed (extra staticdem[petsc])")
+    tmp_path = tmp_path_factory.mktemp("two_ranks")
+    scene, serial = _serial_fields(request.param, tmp_path)
     out = tmp_path / "mpi"
     env = {k: v for k, v in os.environ.items() if not k.startswith(("OMPI_", "PMIX_"))}
     proc = subprocess.run(
@@ -363,10 +367,20 @@ def test_two_ranks_match_the_serial_solution(toml, tmp_path):
         env=env,
     )
     assert proc.returncode == 0, proc.stderr[-3000:]
-    assert proc.stdout.count("wrote") == 1  # rank 0 alone reports
+    return serial, tmp_path / "serial", out, proc.stdout
+
+
+def test_two_ranks_match_the_serial_solution(two_ranks):
+    import json
+
+    serial, _, out, stdout = two_ranks
+    assert stdout.count("wrote") == 1  # rank 0 alone reports
     assert sorted(p.name for p in out.iterdir()) == [
         "fields.rank0000.npz",
         "fields.rank0001.npz",
+        "particles.pvtu",
+        "particles.rank0000.vtu",
+        "particles.rank0001.vtu",
         "summary.json",
     ]
     fields = D.read_fields(out)
@@ -382,3 +396,56 @@ def test_two_ranks_match_the_serial_solution(toml, tmp_path):
     per_rank = summary["distributed"]["per_rank"]
     assert sum(r["owned"] for r in per_rank) == n
     assert all(r["local_particles"] < n for r in per_rank)  # no rank holds every particle
+
+
+def test_two_ranks_write_vtu_pieces_and_a_pvtu_index(two_ranks):
+    """particles.rankNNNN.vtu hold each particle once, as the serial particles.vtu does."""
+    import xml.etree.ElementTree as ET
+
+    from staticdem.io import read_vtu, vtu_arrays
+
+    serial, serial_dir, out, _ = two_ranks
+    n = serial["positions"].shape[0]
+    whole = read_vtu(serial_dir / "particles.vtu")
+    cat = lambda mesh, name: np.concatenate(mesh.cell_data[name])  # noqa: E731
+    serial_id = cat(whole, "particle_id")
+    by_serial = {name: np.empty_like(cat(whole, name)) for name in whole.cell_data}
+    for name in whole.cell_data:
+        by_serial[name][serial_id] = cat(whole, name)
+    # the global number of a piece maps to the serial index through the fields pieces
+    fields = D.read_fields(out)
+    serial_of_gid = fields["lattice_index"]  # a box's serial index is its lattice index
+
+    root = ET.parse(out / "particles.pvtu").getroot()
+    assert root.get("type") == "PUnstructuredGrid"
+    grid = root.find("PUnstructuredGrid")
+    sources = [p.get("Source") for p in grid.findall("Piece")]
+    assert sources == ["particles.rank0000.vtu", "particles.rank0001.vtu"]
+    declared = {
+        tag: [dict(a.attrib) for a in grid.find(f"P{tag}").findall("PDataArray")]
+        for tag in ("Points", "PointData", "CellData")
+    }
+    serial_arrays = vtu_arrays(serial_dir / "particles.vtu")
+    assert [a["Name"] for a in declared["CellData"]] == list(whole.cell_data)
+    assert declared["CellData"] == serial_arrays["CellData"]  # names, types, components
+    seen = []
+    for source in sources:
+        arrays = vtu_arrays(out / source)
+        for tag in ("Points", "PointData", "CellData"):
+            assert declared[tag] == arrays[tag], (source, tag)
+        piece = read_vtu(out / source)
+        assert set(piece.cell_data) == set(whole.cell_data)
+        gid = cat(piece, "particle_id")
+        seen.append(gid)
+        s = serial_of_gid[gid]
+        for name in ("volume", "contact_volume", "supported"):
+            np.testing.assert_allclose(cat(piece, name), by_serial[name][s], rtol=1e-10)
+        for name in ("displacement", "rotation"):
+            ref = by_serial[name][s]
+            err = np.linalg.norm(cat(piece, name) - ref) / np.linalg.norm(by_serial[name])
+            assert err <= 1e-8, (source, name, err)
+        assert len(piece.points) < len(whole.points)  # only the owned cells' vertices
+    seen = np.concatenate(seen)
+    assert seen.size == n  # no particle in two pieces
+    assert np.array_equal(np.sort(seen), np.arange(n))  # and none missing
+    assert np.array_equal(np.sort(serial_of_gid[seen]), np.sort(serial_id))

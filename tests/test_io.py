@@ -15,6 +15,7 @@ from staticdem.geometry import Assembly, beam, block, plate
 from staticdem.io import (
     atomic_write,
     read_vtu,
+    restrict,
     write_json,
     write_links_vtu,
     write_npz,
@@ -99,6 +100,29 @@ def test_vtu_cells_are_closed_outward_polyhedra(tmp_path, kind):
             np.testing.assert_allclose(
                 polyhedron_volume(mesh.points, faces), asm.volumes[i], rtol=1e-12
             )
+
+
+@pytest.mark.parametrize("kind", ["plate", "block"])
+def test_restricted_vtu_holds_only_the_kept_cells(tmp_path, kind):
+    """restrict + particle_ids: the kept cells, unchanged, numbered as the caller says."""
+    asm = MESHES[kind]()
+    keep = np.arange(asm.n_particles)[asm.positions[:, 0] < np.median(asm.positions[:, 0])]
+    sub = restrict(asm, keep)
+    assert sub.n_particles == keep.size and sub.n_links < asm.n_links
+    np.testing.assert_array_equal(sub.positions, asm.positions[keep])
+    assert np.all(np.isin(keep[sub.links], keep)) and np.all(sub.links[:, 0] < sub.links[:, 1])
+    write_vtu(tmp_path / "part.vtu", sub, {"x": asm.positions[keep, 0]}, particle_ids=keep + 100)
+    mesh = meshio.read(tmp_path / "part.vtu")
+    assert len(mesh.points) < len(asm.vertices)  # compacted to the kept rings' vertices
+    ids = concat(mesh, "particle_id")
+    np.testing.assert_array_equal(np.sort(ids), keep + 100)
+    np.testing.assert_array_equal(concat(mesh, "x"), asm.positions[ids - 100, 0])
+    for cells, cell_ids in zip(mesh.cells, mesh.cell_data["particle_id"], strict=True):
+        for faces, i in zip(cells.data, cell_ids, strict=True):
+            vol = polyhedron_volume(mesh.points, faces)  # closed and outward, as before
+            np.testing.assert_allclose(vol, asm.volumes[i - 100], rtol=1e-12)
+    with pytest.raises(ValueError, match="particle_ids"):
+        write_vtu(tmp_path / "bad.vtu", sub, particle_ids=keep[1:])
 
 
 def test_vtu_rejects_bad_particle_data(tmp_path):
