@@ -221,7 +221,10 @@ def cmd_run(args) -> int:
         part.write(args.out)
         if part.comm.rank == 0:
             print(_report(part.summary()))
-            print(f"wrote {args.out}/summary.json and {part.comm.size} fields.rank*.npz piece(s)")
+            print(
+                f"wrote {args.out}/summary.json, particles.pvtu and {part.comm.size} "
+                "fields.rank*.npz and particles.rank*.vtu piece(s)"
+            )
         return 0
     result = run(scene, say)
     if scene.solver.method == "petsc":

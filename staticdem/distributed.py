@@ -1,8 +1,10 @@
 """Distributed assembly and solve under MPI: each rank builds only its own piece.
 
 ``mpirun -n P staticdem run SCENE`` with ``solver.method = "petsc"`` takes this path
-when P > 1 (``solver.distributed = "auto"``, the default; ``true`` takes it on one rank
-too, ``false`` never). No rank ever holds all the seeds, the whole assembly or the
+when P > 1 and the scene's seeds can be made in pieces (``solver.distributed =
+"auto"``, the default; a scene with global seeds then takes the redundant path, every
+rank building the whole K). ``true`` takes it on one rank too, and refuses global
+seeds with the error below; ``false`` never takes it. No rank ever holds all the seeds, the whole assembly or the
 whole matrix; only *counts* (one number per tile) and a few dozen scalars are
 gathered. Communication goes through PETSc alone (Vec scatters), so the extra is
 still just petsc4py.
@@ -221,8 +223,12 @@ class Lattice:
         return p, sd.inside_polygon(p, self.polygon, self.margin)
 
 
-def _refuse(key: str, why: str) -> SceneError:
-    return SceneError(
+class NotPiecewise(SceneError):
+    """A scene the distributed path cannot build in pieces (its seeds are global)."""
+
+
+def _refuse(key: str, why: str) -> NotPiecewise:
+    return NotPiecewise(
         f"{key}: {why}; distributed assembly cannot make it piecewise "
         "(set solver.distributed = false for the serial build on every rank)"
     )
@@ -1022,7 +1028,15 @@ def wants_distributed(scene) -> bool:
         return False
     from .petsc_backend import comm_world
 
-    return choice is True or comm_world().getSize() > 1
+    if choice is True:
+        return True
+    if comm_world().getSize() == 1:
+        return False
+    try:
+        lattice_from_spec(scene.data["geometry"])
+    except NotPiecewise:
+        return False  # "auto": global seeds, so every rank builds the whole K (redundant path)
+    return True
 
 
 @dataclass

@@ -142,3 +142,32 @@ def test_two_ranks_match_serial(plate, tmp_path):
     assert [p.name for p in tmp_path.iterdir()] == ["x.npy"]  # rank 0 alone writes
     x = np.load(out)
     assert np.linalg.norm(x - serial) <= 1e-8 * np.linalg.norm(serial)
+
+
+@pytest.mark.skipif(shutil.which("mpirun") is None, reason="mpirun is not on PATH (OpenMPI)")
+def test_two_ranks_of_a_global_seed_scene_take_the_redundant_path(tmp_path):
+    # conforming rings and Lloyd cannot be made in pieces: with solver.distributed =
+    # "auto", mpirun -n 2 staticdem run builds the whole K on every rank, and rank 0
+    # writes the serial outputs, not per-rank pieces
+    import tomllib
+
+    from staticdem.scene import load_scene, run
+
+    text = (REPO / "cases" / "clamped_circular_plate.toml").read_text()
+    text = text.replace("spacing = 0.5", "spacing = 1.0").replace("lloyd = 10", "lloyd = 2")
+    text = text.replace('[solver]\nmethod = "direct"', f'[solver]\nmethod = "petsc"\ntol = {TIGHT}')
+    data = tomllib.loads(text)
+    assert data["solver"]["method"] == "petsc"
+    serial = run(load_scene(data | {"solver": {"method": "direct", "tol": TIGHT}}))
+    scene = tmp_path / "scene.toml"
+    scene.write_text(text)
+    out = tmp_path / "out"
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("OMPI_", "PMIX_"))}
+    cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-n", "2", sys.executable]
+    cmd += ["-m", "staticdem.cli", "run", str(scene), "--out", str(out), "--quiet"]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=120, env=env)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    written = sorted(p.name for p in out.iterdir())
+    assert "summary.json" in written and not any("rank" in name for name in written), written
+    u = np.load(out / "fields.npz")["displacement"]
+    assert np.linalg.norm(u - serial.displacement) <= 1e-8 * np.linalg.norm(serial.displacement)
