@@ -56,6 +56,16 @@ INSTALL_HINT = (
 )
 
 
+def petsc_options(options: dict | None) -> dict:
+    """The backend's defaults under the scene's options, keys without the leading dash.
+
+    The keys are normalised before the merge, so that ``-pc_gamg_threshold`` given by
+    a scene replaces the default ``pc_gamg_threshold`` instead of standing beside it.
+    """
+    user = {str(key).lstrip("-"): value for key, value in (options or {}).items()}
+    return DEFAULT_OPTIONS | user
+
+
 def petsc_module():
     """``petsc4py.PETSc``, or a SolverError that says how to install it."""
     try:
@@ -245,7 +255,7 @@ class PetscSolver:
         ksp.getPC().setType(PETSc.PC.Type.GAMG)
         ksp.setNormType(PETSc.KSP.NormType.UNPRECONDITIONED)
         ksp.setTolerances(rtol=0.5 * self.tol, atol=0.0, max_it=self.maxiter)
-        added = self._push_options(DEFAULT_OPTIONS | (options or {}))
+        added = self._push_options(petsc_options(options))
         try:
             ksp.setFromOptions()
             ksp.setUp()
@@ -264,7 +274,7 @@ class PetscSolver:
         db = self.PETSc.Options()
         added = []
         for key, value in options.items():
-            name = "-" + str(key).lstrip("-")
+            name = "-" + key
             if db.hasName(name):
                 continue
             if value is None or value is True:

@@ -471,7 +471,7 @@ def particle_block_size(dofs: np.ndarray) -> int:
     """k when ``dofs`` are whole particles' k DOFs each (consecutive, same types), else 1."""
     types = np.unique(dofs % 6)
     k = types.size
-    if dofs.size % k:
+    if k == 0 or dofs.size % k:
         return 1
     blocks = dofs.reshape(-1, k)
     whole = np.all(blocks // 6 == blocks[:, :1] // 6) and np.all(blocks % 6 == types)

@@ -27,7 +27,13 @@ pytest.importorskip(
 )
 
 from staticdem.errors import SolverError  # noqa: E402
-from staticdem.petsc_backend import PetscSolver, block_layout, ownership, solve_petsc  # noqa: E402
+from staticdem.petsc_backend import (  # noqa: E402
+    PetscSolver,
+    block_layout,
+    ownership,
+    petsc_options,
+    solve_petsc,
+)
 
 TIGHT = 1e-11  # the comparisons' tolerance: the answers then agree far below 1e-8
 
@@ -98,6 +104,15 @@ def test_options_pass_through(plate):
     finally:
         again.destroy()
     assert np.linalg.norm(K @ x - rhs) <= 1e-7 * np.linalg.norm(rhs)
+
+
+@pytest.mark.parametrize("key", ["pc_gamg_threshold", "-pc_gamg_threshold"])
+def test_a_scene_option_replaces_the_default_with_or_without_its_dash(key):
+    assert petsc_options({key: 0.02, "ksp_monitor": None}) == {
+        "pc_gamg_threshold": 0.02,
+        "ksp_monitor": None,
+    }
+    assert petsc_options(None) == {"pc_gamg_threshold": 0.005}
 
 
 def test_divergence_is_a_solver_error(plate):

@@ -276,6 +276,7 @@ def test_pcg_matches_a_dense_solve_and_reports_its_iterations():
         (np.array([2, 3, 4, 9, 10]), 1),  # particle 1 has its uz held
         (np.array([3, 4, 8, 9]), 1),  # same count, different types per particle
         (np.array([2, 8, 14]), 1),  # one type: scalar aggregation is already per particle
+        (np.array([], int), 1),
     ],
 )
 def test_particle_block_size(dofs, block):
