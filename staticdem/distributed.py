@@ -182,9 +182,16 @@ def guarded(comm: Comm, fn, *args):
     try:
         out = fn(*args)
     except StaticDemError as exc:
-        error = exc if type(exc) in ERRORS else StaticDemError(str(exc))
+        error = exc if type(exc) in ERRORS else agreed_class(exc)(str(exc))
+    except Exception as exc:  # any failure must still reach comm.agree on this rank
+        error = StaticDemError(f"rank {comm.rank}: {type(exc).__name__}: {exc}")
     comm.agree(error)
     return out
+
+
+def agreed_class(exc: StaticDemError) -> type[StaticDemError]:
+    """The most specific class in :data:`ERRORS` that ``exc`` is an instance of."""
+    return next(c for c in type(exc).__mro__ if c in ERRORS)
 
 
 # ---------------------------------------------------------------- lattice and tiles
@@ -1137,7 +1144,8 @@ def _writing(comm: Comm, fn) -> list[Path]:
         try:
             return fn()
         except (OSError, ValueError) as exc:
-            raise StaticDemError(f"distributed output on rank {comm.rank}: {exc}") from exc
+            cls = agreed_class(exc) if isinstance(exc, StaticDemError) else StaticDemError
+            raise cls(f"distributed output on rank {comm.rank}: {exc}") from exc
 
     return guarded(comm, attempt)
 
@@ -1207,6 +1215,11 @@ def run(scene, log=None, comm: Comm | None = None) -> DistributedResult:
     lat = lattice_from_spec(data["geometry"])
     probes_spec = _probe_specs(data.get("probes", []))
     part = partition(lat, comm.size)
+    if comm.size > part.n_tiles or np.any(np.diff(part.starts) == 0):
+        raise SceneError(
+            f"distributed: {comm.size} ranks but the geometry has only {part.n_tiles} "
+            "tiles (a rank would hold none); run on fewer ranks"
+        )
     offsets = stage("numbering", tile_offsets, part, comm)
     local: dict[str, float] = {}  # this rank's own time in its local stages (no barrier)
 

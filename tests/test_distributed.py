@@ -22,7 +22,7 @@ from staticdem import distributed as D
 from staticdem import seeds as sd
 from staticdem.assembly import stiffness
 from staticdem.builders import build_geometry
-from staticdem.errors import SceneError
+from staticdem.errors import SceneError, StaticDemError
 from staticdem.scene import effect_options, load_scene
 from staticdem.supports import constraints
 
@@ -316,6 +316,33 @@ def test_distributed_key_is_checked():
         D.wants_distributed(load_scene(data))
     data["solver"]["distributed"] = False
     assert not D.wants_distributed(load_scene(data))
+
+
+class _Ranks(D.Comm):
+    """The one-process stand-in, claiming to be rank 0 of ``size``."""
+
+    def __init__(self, size: int) -> None:
+        super().__init__()
+        self.size = size
+
+
+def test_more_ranks_than_tiles_is_refused_before_any_collective():
+    scene = load_scene(copy.deepcopy(PLATE))
+    n_tiles = D.partition(D.lattice_from_spec(PLATE["geometry"]), 1).n_tiles
+    with pytest.raises(SceneError, match=rf"{n_tiles + 1} ranks but .* only {n_tiles} tiles"):
+        D.run(scene, comm=_Ranks(n_tiles + 1))
+
+
+def test_guarded_keeps_the_error_class_and_catches_any_exception():
+    def fail(exc):
+        raise exc
+
+    with pytest.raises(SceneError, match="not piecewise") as info:
+        D.guarded(D.Comm(), fail, D.NotPiecewise("not piecewise"))
+    assert type(info.value) is SceneError
+    with pytest.raises(StaticDemError, match="rank 0: ValueError: qhull") as info:
+        D.guarded(D.Comm(), fail, ValueError("qhull"))
+    assert type(info.value) is StaticDemError
 
 
 def _serial_fields(toml: str, tmp_path: Path):
