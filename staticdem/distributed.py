@@ -887,6 +887,18 @@ def orthonormal(comm: Comm, m: np.ndarray) -> np.ndarray:
     return m @ (vec[:, ok] / np.sqrt(ev[ok]))
 
 
+def owned_diagonal(system: GroupSystem) -> np.ndarray:
+    """The diagonal of K at this rank's free rows; a SolverError if one is not positive."""
+    rows_global = system.offset * system.bs + system.pos
+    diag = np.zeros(system.K.shape[0])
+    coo = system.K.tocoo()
+    on = system.cols[coo.col] == rows_global[coo.row]
+    np.add.at(diag, coo.row[on], coo.data[on])
+    if np.any(diag <= 0):
+        raise SolverError("solver.petsc: K has a zero or negative diagonal entry")
+    return diag
+
+
 class PieceSolver:
     """CG + GAMG on one group's distributed matrix, as :class:`petsc_backend.PetscSolver`."""
 
@@ -901,14 +913,9 @@ class PieceSolver:
         k.PETSc, k.comm, k.tol, k.maxiter = PETSc, comm.petsc, float(tol), int(maxiter)
         bs, nloc = system.bs, system.count * system.bs
         self.start, self.nloc, self.size = system.offset * bs, nloc, system.total * bs
-        K = system.K
-        rows_global = self.start + system.pos
-        diag = np.zeros(K.shape[0])
-        coo = K.tocoo()
-        on = system.cols[coo.col] == rows_global[coo.row]
-        np.add.at(diag, coo.row[on], coo.data[on])
-        if np.any(diag <= 0):
-            raise SolverError("solver.petsc: K has a zero or negative diagonal entry")
+        # checked on every rank before the first PETSc object (a collective) is made
+        diag = guarded(comm, owned_diagonal, system)
+        coo = system.K.tocoo()
         self.scale = np.ones(nloc)
         self.scale[system.pos] = 1.0 / np.sqrt(diag)
         mat = PETSc.Mat().create(comm=comm.petsc)
