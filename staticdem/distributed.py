@@ -64,6 +64,7 @@ the lower global number (the serial build takes the lower serial index).
 
 from __future__ import annotations
 
+import re
 import resource
 import time
 from dataclasses import dataclass
@@ -1108,7 +1109,7 @@ class DistributedResult:
         def pieces() -> list[Path]:
             return [
                 write_npz(
-                    out / f"fields.rank{rank:04d}.npz",
+                    out / field_piece_name(rank),
                     gid=pc.gid[own],
                     lattice_index=pc.lattice_index[own],
                     positions=pc.asm.positions[own],
@@ -1129,10 +1130,12 @@ class DistributedResult:
 
         def index() -> list[Path]:
             sources = [vtu_piece_name(r) for r in range(self.comm.size)]
-            return [
+            written = [
                 write_json(out / "summary.json", self.summary()),
                 write_pvtu(out / "particles.pvtu", sources, out / vtu_piece_name(0)),
             ]
+            remove_stale_pieces(out, self.comm.size)  # the index no longer names them
+            return written
 
         def on_root(fn):
             return lambda: fn() if rank == 0 else []
@@ -1162,11 +1165,42 @@ def vtu_piece_name(rank: int) -> str:
     return f"particles.rank{rank:04d}.vtu"
 
 
+def field_piece_name(rank: int) -> str:
+    """The file name of rank ``rank``'s field piece (``fields.rankNNNN.npz``)."""
+    return f"fields.rank{rank:04d}.npz"
+
+
+_PIECE = re.compile(r"(?:fields\.rank(\d+)\.npz|particles\.rank(\d+)\.vtu)")
+
+
+def remove_stale_pieces(out: Path, size: int) -> list[Path]:
+    """Delete the pieces of ranks ``size`` and up (an earlier run on more ranks)."""
+    stale = []
+    for path in sorted(Path(out).glob("*.rank*.*")):
+        match = _PIECE.fullmatch(path.name)
+        if match and int(match.group(1) or match.group(2)) >= size:
+            path.unlink(missing_ok=True)
+            stale.append(path)
+    return stale
+
+
 def read_fields(out: Path) -> dict[str, np.ndarray]:
-    """The per-rank field pieces of a distributed run, joined in global-number order."""
-    parts = sorted(Path(out).glob("fields.rank*.npz"))
-    if not parts:
-        raise StaticDemError(f"distributed: no fields.rank*.npz in {out}")
+    """The field pieces of a distributed run, joined in global-number order.
+
+    Exactly the ranks that ``summary.json`` counts are read (pieces left by an earlier
+    run on more ranks are not merged in).
+    """
+    import json
+
+    out = Path(out)
+    try:
+        ranks = int(json.loads((out / "summary.json").read_text())["distributed"]["ranks"])
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise StaticDemError(f"distributed: no readable summary.json rank count in {out}") from exc
+    parts = [out / field_piece_name(r) for r in range(ranks)]
+    missing = [p.name for p in parts if not p.is_file()]
+    if missing:
+        raise StaticDemError(f"distributed: {out} lacks {', '.join(missing)}")
     data = [dict(np.load(p)) for p in parts]
     joined = {k: np.concatenate([d[k] for d in data]) for k in data[0]}
     order = np.argsort(joined["gid"])

@@ -345,6 +345,29 @@ def test_guarded_keeps_the_error_class_and_catches_any_exception():
     assert type(info.value) is StaticDemError
 
 
+def test_read_fields_reads_only_the_summary_ranks_and_stale_pieces_go(tmp_path):
+    import json
+
+    for rank, gid in enumerate([[1, 0], [2], [0, 1, 2]]):  # rank 2: from an older 3-rank run
+        np.savez(tmp_path / f"fields.rank{rank:04d}.npz", gid=np.array(gid), value=np.array(gid))
+        (tmp_path / D.vtu_piece_name(rank)).write_text("<VTKFile/>")
+    (tmp_path / "summary.json").write_text(json.dumps({"distributed": {"ranks": 2}}))
+    fields = D.read_fields(tmp_path)
+    assert np.array_equal(fields["gid"], [0, 1, 2])
+    gone = D.remove_stale_pieces(tmp_path, 2)
+    assert sorted(p.name for p in gone) == ["fields.rank0002.npz", "particles.rank0002.vtu"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == [
+        "fields.rank0000.npz",
+        "fields.rank0001.npz",
+        "particles.rank0000.vtu",
+        "particles.rank0001.vtu",
+        "summary.json",
+    ]
+    (tmp_path / "fields.rank0001.npz").unlink()
+    with pytest.raises(StaticDemError, match=r"lacks fields\.rank0001\.npz"):
+        D.read_fields(tmp_path)
+
+
 def _serial_fields(toml: str, tmp_path: Path):
     from staticdem.cli import main
 
