@@ -95,6 +95,7 @@ from .tessellation import (
     _ring_area,
     _sort_rings,
     _split_ridges,
+    _warn_dropped,
     as_convex_polygon,
 )
 
@@ -435,6 +436,7 @@ class Piece:
     halo: int  # tiles of halo the certificate needed
     n_window: int  # seeds tessellated (owned + halo)
     first: int = 0  # local index of the first owned particle (they are contiguous)
+    n_dropped_owned: int = 0  # degenerate faces whose lower-numbered cell is owned
 
     @property
     def n_owned(self) -> int:
@@ -571,10 +573,21 @@ def _tessellate(part, points, gid, index, owned, window):
     local[used] = np.arange(int(used.sum()))
     pc = np.where(kcells >= 0, local[np.maximum(kcells, 0)], -1)
     positions2 = points[used]
-    n_dropped = int(np.count_nonzero(~alive & keep))
+    # degenerate faces of the kept cells (as the serial build counts them), and of
+    # these the ones whose lower-numbered cell is owned (each counted on one rank)
+    degenerate = bounded & ~alive
+    touches = trusted[cells[:, 0]] | (is_link & trusted[np.maximum(cells[:, 1], 0)])
+    n_dropped = int(np.count_nonzero(degenerate & touches))
+    n_dropped_owned = int(np.count_nonzero(degenerate & owned[cells[:, 0]]))
     if lat.kind == "plate":
         asm = _plate_assembly(
-            vor.vertices, kflat.reshape(-1, 2), pc, positions2, trusted[used], lat.thickness
+            vor.vertices,
+            kflat.reshape(-1, 2),
+            pc,
+            positions2,
+            trusted[used],
+            lat.thickness,
+            n_dropped,
         )
     else:
         ring = _sort_rings(vor.vertices, kflat, kface, positions2, pc)
@@ -596,10 +609,11 @@ def _tessellate(part, points, gid, index, owned, window):
     if own_local.any() and not np.all(own_local[first : first + int(own_local.sum())]):
         raise GeometryError("distributed: owned particles are not contiguous in number order")
     piece = Piece(asm, gid[used], index[used], own_local, level[used], 0, 0, first)
+    piece.n_dropped_owned = n_dropped_owned
     return piece, None
 
 
-def _plate_assembly(vertices2, edges, edge_cells, seeds2, capped, h) -> Assembly:
+def _plate_assembly(vertices2, edges, edge_cells, seeds2, capped, h, n_dropped=0) -> Assembly:
     """Prisms of a local 2D tessellation; only the ``capped`` cells get top and bottom."""
     used, inverse = np.unique(edges, return_inverse=True)
     verts = vertices2[used]
@@ -640,7 +654,7 @@ def _plate_assembly(vertices2, edges, edge_cells, seeds2, capped, h) -> Assembly
         face_cells,
         thickness_axis=np.array([0.0, 0.0, 1.0]),
         thickness=h,
-        n_dropped=0,
+        n_dropped=n_dropped,
     )
 
 
@@ -1273,6 +1287,9 @@ def run(scene, log=None, comm: Comm | None = None) -> DistributedResult:
     piece = stage(
         "geometry", lambda: guarded(comm, timed, "geometry", build_piece, part, comm.rank, offsets)
     )
+    n_degenerate = int(comm.allreduce([piece.n_dropped_owned])[0])
+    if comm.rank == 0:
+        _warn_dropped(n_degenerate)  # the serial build's warning, counted over all ranks
     frame = PieceFrame(comm, piece)
     t0 = time.perf_counter()
     held = constraints(piece.asm, data.get("supports", []), frame=frame)

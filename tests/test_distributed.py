@@ -238,6 +238,20 @@ def test_pieces_equal_the_serial_assembly(spec, size):
     assert worst < 1e-11, worst  # Qhull rounds a window's vertices a little differently
 
 
+@pytest.mark.parametrize("spec", [PLATE["geometry"], BLOCK["geometry"]], ids=["plate", "block"])
+def test_pieces_count_the_serial_degenerate_faces(spec, monkeypatch):
+    import staticdem.tessellation as T
+
+    # a threshold high enough that these seeds have "degenerate" faces to count
+    monkeypatch.setattr(T, "DEGENERATE_FACE_FRACTION", 0.05)
+    monkeypatch.setattr(D, "DEGENERATE_FACE_FRACTION", 0.05)
+    with pytest.warns(UserWarning, match="degenerate face"):
+        _, serial, _, pieces = simulated(spec, 2)
+    assert serial.n_dropped_faces > 0
+    assert sum(p.n_dropped_owned for p in pieces) == serial.n_dropped_faces  # once each
+    assert all(p.asm.n_dropped_faces >= p.n_dropped_owned > 0 for p in pieces)
+
+
 class SimulatedFrame(D.PieceFrame):
     """A piece's frame in one process: the global extremes read off the serial build."""
 
