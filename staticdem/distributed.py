@@ -728,14 +728,21 @@ class LocalRows:
         return (6 * self.piece.gid[:, None] + np.arange(6)[None, :]).ravel()
 
 
-def local_rows(piece: Piece, scene, frame) -> LocalRows:
-    """Supports, loads and the owned rows of K on one piece (collective: regions)."""
+def local_rows(piece: Piece, scene, frame, held=None, f=None) -> LocalRows:
+    """Supports, loads and the owned rows of K on one piece, checked for loose DOFs.
+
+    ``held`` and ``f`` are made here unless given (making them is collective: regions).
+    """
     from .scene import effect_options
 
     asm, data = piece.asm, scene.data
-    held = constraints(asm, data.get("supports", []), frame=frame)
-    f = load_vector(asm, data.get("loads", []), scene.material.density, frame=frame)
-    return LocalRows(piece, held, f, *_owned_rows(piece, scene, effect_options(scene, held)))
+    if held is None:
+        held = constraints(asm, data.get("supports", []), frame=frame)
+    if f is None:
+        f = load_vector(asm, data.get("loads", []), scene.material.density, frame=frame)
+    rows = LocalRows(piece, held, f, *_owned_rows(piece, scene, effect_options(scene, held)))
+    check_owned_stiffness(rows, scene.effects)
+    return rows
 
 
 def _owned_rows(piece: Piece, scene, opts: Options):
@@ -1304,16 +1311,10 @@ def run(scene, log=None, comm: Comm | None = None) -> DistributedResult:
         raise SceneError("loads: every load acts on held DOFs only, so nothing would move")
     _check_rigid(comm, piece, held)
     timings["supports"] = time.perf_counter() - t0
-    from .scene import effect_options
-
-    opts = effect_options(scene, held)
-
-    def assemble():
-        rows = LocalRows(piece, held, f, *_owned_rows(piece, scene, opts))
-        check_owned_stiffness(rows, scene.effects)
-        return rows
-
-    rows = stage("assembly", lambda: guarded(comm, timed, "assembly", assemble))
+    rows = stage(
+        "assembly",
+        lambda: guarded(comm, timed, "assembly", local_rows, piece, scene, frame, held, f),
+    )
     groups = merge_groups(comm, rows.groups) if scene.solver.reduce else [tuple(range(6))]
     dof_type = np.arange(6)
     mask6, vals6 = held.mask.reshape(-1, 6)[own], held.values.reshape(-1, 6)[own]
