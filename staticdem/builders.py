@@ -152,6 +152,17 @@ def plate_seeds(spec: dict, polygon: np.ndarray, path: str = "geometry.seeds") -
         raise SceneError(f"{path}: {exc}") from None
 
 
+def check_keys(spec: dict, seeds_spec: dict, kind: str, path: str = "geometry") -> None:
+    """A SceneError for the first key of ``[geometry]`` or its seeds a ``kind`` ignores."""
+    for table, known, where in (
+        (spec, KIND_KEYS[kind], path),
+        (seeds_spec, SEED_KEYS[kind], f"{path}.seeds"),
+    ):
+        for key in table:
+            if key not in known:
+                raise SceneError(f"{where}.{key}: not used by a {kind}")
+
+
 def build_geometry(spec: dict, path: str = "geometry") -> Assembly:
     """Build the assembly described by a ``[geometry]`` table."""
     if not isinstance(spec, dict):
@@ -160,13 +171,7 @@ def build_geometry(spec: dict, path: str = "geometry") -> Assembly:
     if kind not in KIND_KEYS:
         raise SceneError(f"{path}.kind: expected one of {tuple(KIND_KEYS)}, got {kind!r}")
     seeds_spec = spec.get("seeds", {})
-    for table, known, where in (
-        (spec, KIND_KEYS[kind], path),
-        (seeds_spec, SEED_KEYS[kind], f"{path}.seeds"),
-    ):
-        for key in table:
-            if key not in known:
-                raise SceneError(f"{where}.{key}: not used by a {kind}")
+    check_keys(spec, seeds_spec, kind, path)
     try:
         if kind == "plate":
             thickness = _positive(spec, "thickness", path)

@@ -80,11 +80,20 @@ from scipy.sparse.csgraph import connected_components
 from . import analytic
 from . import seeds as sd
 from .assembly import DOF_NAMES, curvature_modes, rigid_modes, strains
-from .builders import KIND_KEYS, SEED_KEYS, SEED_METHODS, _get, _positive, _vector, plate_outline
+from .builders import (
+    KIND_KEYS,
+    SEED_METHODS,
+    _get,
+    _positive,
+    _vector,
+    check_keys,
+    plate_outline,
+    seed_rng,
+)
 from .effects.base import Options
 from .errors import GeometryError, SceneError, SingularSystemError, SolverError, StaticDemError
 from .geometry import Assembly, _assemble
-from .post import probe
+from .post import probe, varying_axes
 from .subsystems import clean, dof_groups, group_name
 from .supports import Constraints, constraints, load_vector
 from .tessellation import (
@@ -254,10 +263,7 @@ def lattice_from_spec(spec: dict, path: str = "geometry") -> Lattice:
         raise SceneError(f"{path}.kind: expected one of {tuple(KIND_KEYS)}, got {kind!r}")
     seeds = spec.get("seeds", {})
     sp_ = f"{path}.seeds"
-    for table, known, where in ((spec, KIND_KEYS[kind], path), (seeds, SEED_KEYS[kind], sp_)):
-        for key in table:
-            if key not in known:
-                raise SceneError(f"{where}.{key}: not used by a {kind}")
+    check_keys(spec, seeds, kind, path)
     method = _get(seeds, "method", sp_, kind=str, default="jittered")
     if method not in SEED_METHODS:
         raise SceneError(f"{sp_}.method: expected one of {SEED_METHODS}, got {method!r}")
@@ -268,9 +274,7 @@ def lattice_from_spec(spec: dict, path: str = "geometry") -> Lattice:
             raise _refuse(f"{sp_}.{key}", "conforming seeds are placed globally")
     if _get(seeds, "lloyd", sp_, kind=int, default=0):
         raise _refuse(f"{sp_}.lloyd", "Lloyd relaxation moves every seed with its neighbours")
-    rng = _get(seeds, "rng", sp_, kind=str, default="stream")
-    if rng not in sd.RNG_CHOICES:
-        raise SceneError(f"{sp_}.rng: expected one of {sd.RNG_CHOICES}, got {rng!r}")
+    rng = seed_rng(seeds, sp_)
     amplitude = 0.0
     if method == "jittered":
         amplitude = _get(seeds, "jitter", sp_, default=0.25)
@@ -1275,6 +1279,8 @@ def run(scene, log=None, comm: Comm | None = None) -> DistributedResult:
 
     data = scene.data
     lat = lattice_from_spec(data["geometry"])
+    from .scene import _probe_specs
+
     probes_spec = _probe_specs(data.get("probes", []))
     part = partition(lat, comm.size)
     if comm.size > part.n_tiles or np.any(np.diff(part.starts) == 0):
@@ -1463,12 +1469,6 @@ def run(scene, log=None, comm: Comm | None = None) -> DistributedResult:
     )
 
 
-def _probe_specs(specs):
-    from .scene import _probe_specs as serial_specs
-
-    return serial_specs(specs)
-
-
 def _mean_distance(comm: Comm, piece: Piece) -> float:
     first = piece.owned[piece.asm.links[:, 0]]
     s = comm.allreduce([piece.asm.distances[first].sum(), first.sum()])
@@ -1485,7 +1485,7 @@ def _probe(comm: Comm, frame: PieceFrame, piece: Piece, u: np.ndarray, spec: dic
         mine = [i - piece.first for i in hit if piece.owned[i]]
         return np.concatenate(comm.allgather(u[mine].ravel()))[:6]
     rad = 3.0 * _mean_distance(comm, piece) if spec["radius"] is None else float(spec["radius"])
-    axes = varying(piece.asm.kind)
+    axes = varying_axes(piece.asm)
     near = np.linalg.norm((x - point)[:, axes], axis=1) <= rad
     rows = np.hstack([x[near], u[near]])
     gathered = np.concatenate(comm.allgather(rows.ravel())).reshape(-1, 9)
@@ -1493,23 +1493,12 @@ def _probe(comm: Comm, frame: PieceFrame, piece: Piece, u: np.ndarray, spec: dic
     return probe(stand_in, gathered[:, 3:], point, "fit", rad)
 
 
-def varying(kind: str) -> list[int]:
-    return {"plate": [0, 1], "block": [0, 1, 2]}[kind]
-
-
 def _reference(comm, frame, piece, u, held, scene, spec) -> dict[str, float]:
     """:func:`staticdem.scene.reference_errors` from per-rank sums and maxima."""
-    kind = spec.get("type")
-    if kind != "clamped_circular_plate":
-        raise SceneError(
-            f"reference.type: expected one of ('clamped_circular_plate',), got {kind!r}"
-        )
-    if piece.asm.kind != "plate":
-        raise SceneError("reference.type: clamped_circular_plate needs a plate geometry")
-    if "radius" not in spec or "pressure" not in spec:
-        raise SceneError("reference: clamped_circular_plate needs 'radius' and 'pressure'")
-    c = np.asarray(spec.get("center", [0.0, 0.0]), float)
-    R, P, mat = float(spec["radius"]), float(spec["pressure"]), scene.material
+    from .scene import reference_spec
+
+    c, R, P = reference_spec(spec, piece.asm.kind)
+    mat = scene.material
     own = slice(piece.first, piece.first + piece.n_owned)
     x = piece.asm.positions[own]
     r = np.hypot(x[:, 0] - c[0], x[:, 1] - c[1])

@@ -434,19 +434,25 @@ def _check_loads(f: np.ndarray, held: Constraints) -> None:
         raise SceneError("loads: every load acts on held DOFs only, so nothing would move")
 
 
-def reference_errors(result: Result, spec: dict) -> dict[str, float]:
-    """Compare the field with a closed-form reference (eq. 44 for a clamped plate)."""
+def reference_spec(spec: dict, geometry_kind: str) -> tuple[np.ndarray, float, float]:
+    """The checked ``[reference]`` table: (center, radius, pressure)."""
     kind = spec.get("type")
     if kind not in REFERENCES:
         raise SceneError(f"reference.type: expected one of {REFERENCES}, got {kind!r}")
-    asm, mat = result.assembly, result.scene.material
-    if asm.kind != "plate":
+    if geometry_kind != "plate":
         raise SceneError("reference.type: clamped_circular_plate needs a plate geometry")
     c = np.asarray(spec.get("center", [0.0, 0.0]), float)
     R = float(spec["radius"]) if "radius" in spec else None
     P = float(spec["pressure"]) if "pressure" in spec else None
     if R is None or P is None:
         raise SceneError("reference: clamped_circular_plate needs 'radius' and 'pressure'")
+    return c, R, P
+
+
+def reference_errors(result: Result, spec: dict) -> dict[str, float]:
+    """Compare the field with a closed-form reference (eq. 44 for a clamped plate)."""
+    asm, mat = result.assembly, result.scene.material
+    c, R, P = reference_spec(spec, asm.kind)
     r = np.hypot(asm.positions[:, 0] - c[0], asm.positions[:, 1] - c[1])
     w_ref = analytic.clamped_circular_plate(r, P, R, mat.E, mat.nu, asm.thickness)
     w0 = float(analytic.clamped_circular_plate(0.0, P, R, mat.E, mat.nu, asm.thickness))
