@@ -18,13 +18,22 @@ import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
+from staticdem.io import write_json
+
 
 def run_ranks(
-    script: str, spacings: Sequence[float], ranks: Sequence[int], out: str, timeout: float
-) -> list[dict]:
-    """``mpirun -n R python SCRIPT --worker S TMP`` for each spacing S and rank count R.
+    script: str,
+    spacings: Sequence[float],
+    ranks: Sequence[int],
+    out: str,
+    timeout: float,
+    extra_args: Sequence[str] = (),
+    echo: bool = True,
+) -> list:
+    """``mpirun -n R python SCRIPT --worker S TMP [EXTRA_ARGS]`` for each spacing and R.
 
-    TMP sits next to ``out``; each run's JSON is read back, printed and returned in order.
+    TMP sits next to ``out``; each run's JSON is read back, printed (unless ``echo`` is
+    false) and returned in order.
     """
     mpirun = shutil.which("mpirun")
     if mpirun is None:
@@ -34,11 +43,12 @@ def run_ranks(
         for n in ranks:
             tmp = Path(out).with_suffix(f".{n}.{spacing}.tmp")
             cmd = [mpirun, "--allow-run-as-root", "--oversubscribe", "-n", str(n)]
-            cmd += [sys.executable, script, "--worker", str(spacing), str(tmp)]
+            cmd += [sys.executable, script, "--worker", str(spacing), str(tmp), *extra_args]
             subprocess.run(cmd, check=True, timeout=timeout)
             run = json.loads(tmp.read_text())
             tmp.unlink()
-            print(json.dumps(run), flush=True)
+            if echo:
+                print(json.dumps(run), flush=True)
             runs.append(run)
     return runs
 
@@ -63,4 +73,4 @@ def main(
         worker(float(args.worker[0]), args.worker[1])
         return
     runs = run_ranks(script, args.spacings, args.ranks, args.out, timeout)
-    Path(args.out).write_text(json.dumps({"tol": tol, "runs": runs}, indent=1) + "\n")
+    write_json(args.out, {"tol": tol, "runs": runs})

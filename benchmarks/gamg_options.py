@@ -20,8 +20,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import shutil
-import subprocess
 import sys
 from pathlib import Path
 
@@ -103,20 +101,20 @@ def main() -> None:
     if args.worker:
         worker(float(args.worker[0]), args.worker[1], args.worker[2].split(","))
         return
-    mpirun = shutil.which("mpirun")
-    if mpirun is None:
-        sys.exit("gamg_options: mpirun not on PATH (scripts/install_petsc.sh)")
-    runs = []
-    for spacing in args.spacings:
-        for n in args.ranks:
-            tmp = Path(args.out).with_suffix(f".{n}.{spacing}.tmp")
-            cmd = [mpirun, "--allow-run-as-root", "--oversubscribe", "-n", str(n)]
-            cmd += [sys.executable, __file__, "--worker", str(spacing), str(tmp)]
-            cmd += [",".join(args.sets)]
-            subprocess.run(cmd, check=True, timeout=TIMEOUT)
-            runs += json.loads(tmp.read_text())
-            tmp.unlink()
-    Path(args.out).write_text(json.dumps({"runs": runs}, indent=1) + "\n")
+    from _mpi import run_ranks  # this script's directory is on sys.path
+
+    from staticdem.io import write_json
+
+    per_run = run_ranks(
+        __file__,
+        args.spacings,
+        args.ranks,
+        args.out,
+        TIMEOUT,
+        extra_args=[",".join(args.sets)],
+        echo=False,
+    )
+    write_json(args.out, {"runs": [record for records in per_run for record in records]})
 
 
 if __name__ == "__main__":
