@@ -68,7 +68,6 @@ import re
 import resource
 import time
 from dataclasses import dataclass
-from itertools import chain
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -92,15 +91,17 @@ from .builders import (
 )
 from .effects.base import Options
 from .errors import GeometryError, SceneError, SingularSystemError, SolverError, StaticDemError
-from .geometry import Assembly, _assemble
+from .geometry import Assembly, _assemble, extrude_plate
 from .post import probe, varying_axes
 from .subsystems import clean, dof_groups, group_name
 from .supports import Constraints, constraints, load_vector
 from .tessellation import (
     DEGENERATE_FACE_FRACTION,
+    _cell_rings,
     _halfplanes,
     _mirrors,
     _qhull,
+    _ridge_lists,
     _ring_area,
     _sort_rings,
     _split_ridges,
@@ -528,13 +529,7 @@ def _tessellate(part, points, gid, index, owned, window):
     vor = _qhull(np.vstack([points, images]))
     link, own, lo, hi = _split_ridges(vor, n, owner)
     cand = np.flatnonzero(link | own)
-    rv = vor.ridge_vertices
-    all_counts = np.fromiter(map(len, rv), np.int64, len(rv))
-    starts = np.concatenate([[0], np.cumsum(all_counts)])
-    all_flat = np.fromiter(chain.from_iterable(rv), np.int64, int(starts[-1]))
-    counts = all_counts[cand]
-    local_pos = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
-    flat = all_flat[np.repeat(starts[cand], counts) + local_pos]
+    flat, counts = _ridge_lists(vor.ridge_vertices, cand)
     face = np.repeat(np.arange(len(cand)), counts)
     cells = np.column_stack([lo[cand], np.where(link[cand], hi[cand], -1)])
     bounded = np.bincount(face, flat < 0, len(cand)) == 0
@@ -622,44 +617,12 @@ def _plate_assembly(vertices2, edges, edge_cells, seeds2, capped, h, n_dropped=0
     used, inverse = np.unique(edges, return_inverse=True)
     verts = vertices2[used]
     edges = inverse.reshape(-1, 2)
-    nv, n = len(verts), len(seeds2)
-    # counter-clockwise ring of every capped cell, sorted by angle about its seed
-    cell = np.concatenate([edge_cells[:, 0]] * 2 + [edge_cells[:, 1]] * 2)
-    vert = np.concatenate([edges[:, 0], edges[:, 1], edges[:, 0], edges[:, 1]])
-    ok = cell >= 0
-    ok[ok] = capped[cell[ok]]
-    key = np.unique(cell[ok] * np.int64(nv) + vert[ok])
-    pc, pv = key // nv, key % nv
-    rel = verts[pv] - seeds2[pc]
-    order = np.lexsort((np.arctan2(rel[:, 1], rel[:, 0]), pc))
-    ring_cells, ring_verts = pc[order], pv[order]
+    try:
+        ptr, ring = _cell_rings(seeds2, verts, edges, edge_cells, capped)
+    except GeometryError:
+        raise GeometryError("distributed: a kept cell has fewer than 3 vertices") from None
     caps = np.flatnonzero(capped)
-    cap_counts = np.bincount(ring_cells, minlength=n)[caps]
-    if np.any(cap_counts < 3):
-        raise GeometryError("distributed: a kept cell has fewer than 3 vertices")
-    vertices = np.vstack(
-        [
-            np.column_stack([verts, np.full(nv, -0.5 * h)]),
-            np.column_stack([verts, np.full(nv, 0.5 * h)]),
-        ]
-    )
-    a, b = edges[:, 0], edges[:, 1]
-    sides = np.column_stack([a, b, b + nv, a + nv]).ravel()
-    counts = np.concatenate([np.full(len(a), 4), cap_counts, cap_counts])
-    rings = np.concatenate([sides, ring_verts, ring_verts + nv])
-    cap_cells = np.column_stack([caps, np.full(len(caps), -1)])
-    face_cells = np.vstack([edge_cells, cap_cells, cap_cells])
-    return _assemble(
-        "plate",
-        np.column_stack([seeds2, np.zeros(n)]),
-        vertices,
-        np.concatenate([[0], np.cumsum(counts)]),
-        rings,
-        face_cells,
-        thickness_axis=np.array([0.0, 0.0, 1.0]),
-        thickness=h,
-        n_dropped=n_dropped,
-    )
+    return extrude_plate(verts, edges, edge_cells, seeds2, ptr, ring, h, n_dropped, caps)
 
 
 # ---------------------------------------------------------------- supports and rows

@@ -127,26 +127,40 @@ def plate(seeds, polygon, thickness: float) -> Assembly:
 def plate_from_tessellation(tess: Tessellation2D, thickness: float) -> Assembly:
     """Extrude a 2D tessellation into plate prisms (reuses one tessellation for many h)."""
     h = _positive("thickness", thickness)
-    nv = len(tess.vertices)
+    return extrude_plate(
+        tess.vertices,
+        tess.edges,
+        tess.edge_cells,
+        tess.seeds,
+        tess.cell_ptr,
+        tess.cell_vertices,
+        h,
+        tess.n_dropped,
+    )
+
+
+def extrude_plate(
+    vertices2, edges, edge_cells, seeds2, cell_ptr, cell_vertices, h, n_dropped, caps=None
+) -> Assembly:
+    """Prisms of thickness ``h`` over 2D cells; only the cells ``caps`` (all if None) get
+    a top and a bottom face (their rings ``cell_vertices[cell_ptr[c]:cell_ptr[c + 1]]``).
+    """
+    nv, n = len(vertices2), len(seeds2)
+    caps = np.arange(n) if caps is None else caps
     vertices = np.vstack(
         [
-            np.column_stack([tess.vertices, np.full(nv, -0.5 * h)]),
-            np.column_stack([tess.vertices, np.full(nv, 0.5 * h)]),
+            np.column_stack([vertices2, np.full(nv, -0.5 * h)]),
+            np.column_stack([vertices2, np.full(nv, 0.5 * h)]),
         ]
     )
-    a, b = tess.edges[:, 0], tess.edges[:, 1]
+    a, b = edges[:, 0], edges[:, 1]
     sides = np.column_stack([a, b, b + nv, a + nv]).ravel()
-    n_edges, n = len(a), len(tess.seeds)
-    counts = np.concatenate([np.full(n_edges, 4), np.diff(tess.cell_ptr), np.diff(tess.cell_ptr)])
-    rings = np.concatenate([sides, tess.cell_vertices, tess.cell_vertices + nv])
-    cells = np.vstack(
-        [
-            tess.edge_cells,
-            np.column_stack([np.arange(n), np.full(n, -1)]),
-            np.column_stack([np.arange(n), np.full(n, -1)]),
-        ]
-    )
-    positions = np.column_stack([tess.seeds, np.zeros(n)])
+    cap_counts = np.diff(cell_ptr)[caps]
+    counts = np.concatenate([np.full(len(a), 4), cap_counts, cap_counts])
+    rings = np.concatenate([sides, cell_vertices, cell_vertices + nv])
+    cap_cells = np.column_stack([caps, np.full(len(caps), -1)])
+    cells = np.vstack([edge_cells, cap_cells, cap_cells])
+    positions = np.column_stack([seeds2, np.zeros(n)])
     return _assemble(
         "plate",
         positions,
@@ -156,7 +170,7 @@ def plate_from_tessellation(tess: Tessellation2D, thickness: float) -> Assembly:
         cells,
         thickness_axis=np.array([0.0, 0.0, 1.0]),
         thickness=h,
-        n_dropped=tess.n_dropped,
+        n_dropped=n_dropped,
     )
 
 

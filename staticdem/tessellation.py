@@ -256,19 +256,26 @@ def _try_voronoi_2d(seeds, normals, offsets, cutoff) -> Tessellation2D | None:
     )
 
 
-def _cell_rings(seeds, vertices, edges, cells):
-    """Counter-clockwise vertex ring of every cell, sorted by angle about its seed."""
+def _cell_rings(seeds, vertices, edges, cells, capped=None):
+    """Counter-clockwise vertex ring of every cell, sorted by angle about its seed.
+
+    With ``capped`` (a mask of the cells) only those cells get a ring (the others an
+    empty one) and only they must have 3 vertices or more.
+    """
     cell = np.concatenate([cells[:, 0], cells[:, 0], cells[:, 1], cells[:, 1]])
     vert = np.concatenate([edges[:, 0], edges[:, 1], edges[:, 0], edges[:, 1]])
     ok = cell >= 0
+    if capped is not None:
+        ok[ok] = capped[cell[ok]]
     key = np.unique(cell[ok] * np.int64(len(vertices)) + vert[ok])
     pairs = np.column_stack([key // len(vertices), key % len(vertices)])
     rel = vertices[pairs[:, 1]] - seeds[pairs[:, 0]]
     angle = np.arctan2(rel[:, 1], rel[:, 0])
     order = np.lexsort((angle, pairs[:, 0]))
     counts = np.bincount(pairs[:, 0], minlength=len(seeds))
-    if np.any(counts < 3):
-        bad = int(np.flatnonzero(counts < 3)[0])
+    short = counts < 3 if capped is None else (counts < 3) & capped
+    if np.any(short):
+        bad = int(np.flatnonzero(short)[0])
         raise GeometryError(f"seeds: cell {bad} has fewer than 3 vertices (degenerate cell)")
     ptr = np.concatenate([[0], np.cumsum(counts)])
     return ptr, pairs[order, 1]
@@ -328,27 +335,32 @@ def _try_voronoi_3d(seeds, normals, offsets, cutoff) -> Tessellation3D | None:
     vor = _qhull(np.vstack([seeds, images]))
     link, own, lo, hi = _split_ridges(vor, n, owner)
     keep = np.flatnonzero(link | own)
-    rv = vor.ridge_vertices
-    counts = np.fromiter(map(len, rv), dtype=np.int64, count=len(rv))
-    starts = np.concatenate([[0], np.cumsum(counts)])
-    flat = np.fromiter(chain.from_iterable(rv), dtype=np.int64, count=int(starts[-1]))
-    take = np.repeat(keep, counts[keep])
-    local = np.arange(take.size) - np.repeat(np.cumsum(counts[keep]) - counts[keep], counts[keep])
-    verts = flat[starts[take] + local]
+    verts, kept_counts = _ridge_lists(vor.ridge_vertices, keep)
     if np.any(verts < 0):
         return None
-    face = np.repeat(np.arange(keep.size), counts[keep])
+    face = np.repeat(np.arange(keep.size), kept_counts)
     cells = np.column_stack([lo[keep], np.where(link[keep], hi[keep], -1)])
     verts = _sort_rings(vor.vertices, verts, face, seeds, cells)
     area = _ring_area(vor.vertices, verts, face, keep.size)
     alive = area > DEGENERATE_FACE_FRACTION * np.median(area)
-    sel = np.repeat(alive, counts[keep])
-    verts, counts_alive = verts[sel], counts[keep][alive]
+    sel = np.repeat(alive, kept_counts)
+    verts, counts_alive = verts[sel], kept_counts[alive]
     used, inverse = np.unique(verts, return_inverse=True)
     ptr = np.concatenate([[0], np.cumsum(counts_alive)])
     return Tessellation3D(
         seeds, vor.vertices[used], ptr, inverse, cells[alive], int(np.count_nonzero(~alive))
     )
+
+
+def _ridge_lists(ridge_vertices, keep) -> tuple[np.ndarray, np.ndarray]:
+    """The vertex lists of the ridges ``keep`` (Qhull's ragged lists), flat, and their lengths."""
+    rv = ridge_vertices
+    counts = np.fromiter(map(len, rv), dtype=np.int64, count=len(rv))
+    starts = np.concatenate([[0], np.cumsum(counts)])
+    flat = np.fromiter(chain.from_iterable(rv), dtype=np.int64, count=int(starts[-1]))
+    take = np.repeat(keep, counts[keep])
+    local = np.arange(take.size) - np.repeat(np.cumsum(counts[keep]) - counts[keep], counts[keep])
+    return flat[starts[take] + local], counts[keep]
 
 
 def _sort_rings(points, verts, face, seeds, cells):
