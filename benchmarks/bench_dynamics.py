@@ -30,6 +30,7 @@ from staticdem.dynamics.validation import (
     arc_tip,
     cantilever_scene,
     fit_cosines,
+    kirchhoff_velocity,
     lowest_frequencies,
     plate_frequency,
     polygon_tip,
@@ -118,17 +119,6 @@ def small_plate_scene(R=2.0, nu=0.25, h=0.1):
     )
 
 
-def kirchhoff_velocity(asm, R, amplitude):
-    x = asm.positions
-    r2 = (x[:, 0] ** 2 + x[:, 1] ** 2) / R**2
-    inside = r2 < 1
-    v = np.zeros((asm.n_particles, 6))
-    v[:, 2] = np.where(inside, amplitude * (1 - r2) ** 2, 0.0)
-    dw = np.where(inside, -4 * amplitude * (1 - r2) / R**2, 0.0)
-    v[:, 3], v[:, 4] = dw * x[:, 1], -dw * x[:, 0]
-    return v
-
-
 def bench_energy_plate() -> dict:
     R = 2.0
     scene = small_plate_scene(R)
@@ -139,7 +129,7 @@ def bench_energy_plate() -> dict:
             settings = DynamicsSettings.from_table({"steps": 1, "mode": mode})
             p = build_problem(scene, settings)
             out["n_particles"] = p.asm.n_particles
-            v0 = kirchhoff_velocity(p.asm, R, amplitude)
+            v0 = kirchhoff_velocity(p.asm.positions, R, amplitude)
             it = make_integrator(scene, p, settings, stable_dt(p.omega_max, cfl), v0=v0)
             e0 = it.energies()["total"]
             worst, peak = 0.0, 0.0

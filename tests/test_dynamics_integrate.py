@@ -13,6 +13,7 @@ from staticdem.dynamics.integrate import LinearIntegrator, NonlinearIntegrator
 from staticdem.dynamics.rotations import matrix_to_rotvec, orthonormalise, rotvec_to_matrix
 from staticdem.dynamics.run import DynamicsSettings, build_problem, make_integrator
 from staticdem.dynamics.timestep import omega_max, scaled_stiffness, stable_dt
+from staticdem.dynamics.validation import kirchhoff_velocity
 from staticdem.effects import EFFECTS, Options
 from staticdem.errors import SceneError
 from staticdem.geometry import block
@@ -51,19 +52,6 @@ def plate_scene(pressure=0.0, dynamics=None, nu=0.25, h=0.1, radius=R) -> dict:
 def plate_problem():
     scene = load_scene(plate_scene())
     return scene, build_problem(scene, DynamicsSettings.from_table(scene.data["dynamics"]))
-
-
-def kirchhoff_velocity(asm, amplitude: float) -> np.ndarray:
-    """v_z = a (1 - r^2/R^2)^2 inside R, with the angular velocity of its slope."""
-    x = asm.positions
-    r2 = (x[:, 0] ** 2 + x[:, 1] ** 2) / R**2
-    inside = r2 < 1
-    v = np.zeros((asm.n_particles, 6))
-    v[:, 2] = np.where(inside, amplitude * (1 - r2) ** 2, 0.0)
-    dw = np.where(inside, -4 * amplitude * (1 - r2) / R**2, 0.0)
-    v[:, 3] = dw * x[:, 1]  # theta_x = dw/dy
-    v[:, 4] = -dw * x[:, 0]  # theta_y = -dw/dx
-    return v
 
 
 def integrator(mode, dt, v0=None, u0=None, damping=0.0, load=None, problem=None):
@@ -189,7 +177,7 @@ def test_omega_max_estimates_and_the_stability_limit():
 def test_energy_of_a_freely_vibrating_plate_linear_10k_steps():
     """Relative energy error over 10^4 steps below 1e-4, and second order in dt."""
     _scene, p = plate_problem()
-    v0 = kirchhoff_velocity(p.asm, 1e-3)
+    v0 = kirchhoff_velocity(p.asm.positions, R, 1e-3)
     errors = []
     for cfl in (0.8, 0.4):
         it = integrator("linear", stable_dt(p.omega_max, cfl), v0=v0)
@@ -200,7 +188,7 @@ def test_energy_of_a_freely_vibrating_plate_linear_10k_steps():
 
 def nonlinear_energy_errors(steps: int, amplitude: float):
     _scene, p = plate_problem()
-    v0 = kirchhoff_velocity(p.asm, amplitude)
+    v0 = kirchhoff_velocity(p.asm.positions, R, amplitude)
     out = []
     for cfl in (0.8, 0.4):
         it = integrator("nonlinear", stable_dt(p.omega_max, cfl), v0=v0)
@@ -234,7 +222,7 @@ def test_a_tumbling_vibrating_plate_keeps_its_angular_momentum():
     v0 = np.zeros((asm.n_particles, 6))
     v0[:, :3] = np.cross(spin, asm.positions)
     v0[:, 3:] = spin
-    v0 += kirchhoff_velocity(asm, 0.05)
+    v0 += kirchhoff_velocity(asm.positions, R, 0.05)
     dt = stable_dt(p.omega_max, 0.5)
     it = NonlinearIntegrator(
         asm,
@@ -362,7 +350,7 @@ def test_dynamic_relaxation_reaches_the_static_solution(mode):
 
 def test_fixed_damping_decays_the_motion():
     _scene, p = plate_problem()
-    v0 = kirchhoff_velocity(p.asm, 1e-3)
+    v0 = kirchhoff_velocity(p.asm.positions, R, 1e-3)
     it = integrator("linear", stable_dt(p.omega_max, 0.8), v0=v0, damping=20.0)
     e0 = it.energies()
     for _ in range(2000):

@@ -191,6 +191,23 @@ def plate_frequency(R: float, E: float, nu: float, h: float, density: float) -> 
     return CLAMPED_PLATE_ROOT / R**2 * math.sqrt(plate_rigidity(E, nu, h) / (density * h))
 
 
+def kirchhoff_velocity(positions: np.ndarray, radius: float, amplitude: float) -> np.ndarray:
+    """(N, 6) initial velocity: v_z = a (1 - r^2/R^2)^2 inside R, and its slope's spin.
+
+    The angular velocity is the Kirchhoff one, theta_x = dw/dy and theta_y = -dw/dx,
+    so the plate starts in its smooth first mode shape without shear.
+    """
+    x = np.asarray(positions, float)
+    r2 = (x[:, 0] ** 2 + x[:, 1] ** 2) / radius**2
+    inside = r2 < 1
+    v = np.zeros((len(x), 6))
+    v[:, 2] = np.where(inside, amplitude * (1 - r2) ** 2, 0.0)
+    dw = np.where(inside, -4 * amplitude * (1 - r2) / radius**2, 0.0)
+    v[:, 3] = dw * x[:, 1]
+    v[:, 4] = -dw * x[:, 0]
+    return v
+
+
 def lowest_frequencies(K, inertia, held_mask: np.ndarray, k: int = 1) -> np.ndarray:
     """The k lowest angular frequencies of K x = omega^2 M x on the free DOFs.
 
