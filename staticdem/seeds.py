@@ -43,12 +43,17 @@ def _spacing(spacing, lo, hi) -> float:
     return d
 
 
+def lattice_counts(lower, upper, spacing: float) -> np.ndarray:
+    """Points per axis of :func:`lattice` for a requested ``spacing``."""
+    lo, hi = _box(lower, upper)
+    d = _spacing(spacing, lo, hi)
+    return np.maximum(np.rint((hi - lo) / d).astype(int), 1)
+
+
 def lattice_spacing(lower, upper, spacing: float) -> float:
     """The smallest actual step of :func:`lattice` for a requested ``spacing``."""
     lo, hi = _box(lower, upper)
-    d = _spacing(spacing, lo, hi)
-    counts = np.maximum(np.rint((hi - lo) / d).astype(int), 1)
-    return float(np.min((hi - lo) / counts))
+    return float(np.min((hi - lo) / lattice_counts(lo, hi, spacing)))
 
 
 def lattice(lower, upper, spacing: float) -> np.ndarray:
@@ -58,11 +63,8 @@ def lattice(lower, upper, spacing: float) -> np.ndarray:
     divided by that count (exactly ``spacing`` when it divides the side).
     """
     lo, hi = _box(lower, upper)
-    d = _spacing(spacing, lo, hi)
-    counts = np.maximum(np.rint((hi - lo) / d).astype(int), 1)
-    axes = [lo[k] + (np.arange(c) + 0.5) * (hi[k] - lo[k]) / c for k, c in enumerate(counts)]
-    grid = np.meshgrid(*axes, indexing="ij")
-    return np.column_stack([g.ravel() for g in grid])
+    counts = lattice_counts(lo, hi, spacing)
+    return lattice_points(lo, hi, counts, np.arange(int(np.prod(counts))))
 
 
 def jitter(points, spacing: float, amplitude: float, seed=None) -> np.ndarray:
@@ -123,13 +125,6 @@ def lattice_points(lower, upper, counts, index: np.ndarray) -> np.ndarray:
     return np.column_stack(
         [lo[k] + (multi[k] + 0.5) * (hi[k] - lo[k]) / counts[k] for k in range(len(counts))]
     )
-
-
-def lattice_counts(lower, upper, spacing: float) -> np.ndarray:
-    """Points per axis of :func:`lattice` for a requested ``spacing``."""
-    lo, hi = _box(lower, upper)
-    d = _spacing(spacing, lo, hi)
-    return np.maximum(np.rint((hi - lo) / d).astype(int), 1)
 
 
 def poisson_disk(lower, upper, radius: float, seed=None) -> np.ndarray:
