@@ -91,7 +91,7 @@ from .builders import (
 )
 from .effects.base import Options
 from .errors import GeometryError, SceneError, SingularSystemError, SolverError, StaticDemError
-from .geometry import Assembly, _assemble, extrude_plate
+from .geometry import Assembly, _assemble, extrude_plate, restrict
 from .post import probe, varying_axes
 from .subsystems import clean, dof_groups, group_name
 from .supports import Constraints, constraints, load_vector
@@ -1088,7 +1088,7 @@ class DistributedResult:
         number); once all are written, rank 0 writes the ``particles.pvtu`` index. A
         write that fails on one rank is raised on every rank (no rank left waiting).
         """
-        from .io import restrict, write_json, write_npz, write_pvtu, write_vtu
+        from .io import write_json, write_npz, write_pvtu, write_vtu
 
         out = Path(out)
         rank, pc = self.comm.rank, self.piece

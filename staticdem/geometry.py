@@ -13,6 +13,7 @@ vectorised routine computes every face and cell quantity from those polygons.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -498,3 +499,69 @@ def _mass_properties(asm: Assembly, density: float) -> tuple[np.ndarray, np.ndar
     trace = np.trace(second, axis1=1, axis2=2)
     inertia = rho * (trace[:, None, None] * np.eye(3) - second)
     return mass, inertia
+
+
+def restrict(asm: Assembly, keep: np.ndarray) -> Assembly:
+    """The assembly of the particles ``keep`` alone, in their original order.
+
+    Parameters
+    ----------
+    asm : Assembly
+    keep : (N,) bool mask or array of particle indices
+
+    Returns
+    -------
+    Assembly
+        The kept particles (renumbered 0..n-1 in ascending original index), the links
+        between two kept particles, the free faces of kept cells, and every face ring
+        of a kept cell; a face shared with a dropped cell keeps only its kept cell, and
+        the vertices are compacted to those the kept rings use. A kept cell's
+        polyhedron is therefore unchanged (what :func:`staticdem.io.write_vtu` of a
+        piece needs).
+    """
+    keep = np.asarray(keep)
+    if keep.dtype == bool:
+        if keep.shape != (asm.n_particles,):
+            raise ValueError(f"restrict: mask of shape {keep.shape}, expected ({asm.n_particles},)")
+        idx = np.flatnonzero(keep)
+    else:
+        idx = np.unique(keep.astype(np.int64))
+        if idx.size and (idx[0] < 0 or idx[-1] >= asm.n_particles):
+            raise ValueError(f"restrict: particle indices outside 0..{asm.n_particles - 1}")
+    new = np.full(asm.n_particles + 1, -1, np.int64)  # slot -1 maps "no cell" to -1
+    new[idx] = np.arange(idx.size)
+    links = new[asm.links]
+    lk = (links >= 0).all(axis=1)
+    free = new[asm.free_cells] >= 0
+    fc = new[asm.face_cells]
+    faces = (fc >= 0).any(axis=1)
+    fc = fc[faces]
+    swap = fc[:, 0] < 0  # the kept cell goes first, as for a boundary face
+    fc[swap] = fc[swap][:, ::-1]
+    counts = np.diff(asm.face_ptr)
+    ring = asm.face_vertices[np.repeat(faces, counts)]
+    used, face_vertices = np.unique(ring, return_inverse=True)
+    face_ptr = np.concatenate([[0], np.cumsum(counts[faces])])
+    per_link = {
+        name: getattr(asm, name)[lk]
+        for name in (
+            "areas", "centroids", "normals", "axis_s", "axis_t", "inertia_s", "inertia_t",
+            "distances", "thickness_moment", "shear_thickness",
+        )
+    }  # fmt: skip
+    return dataclasses.replace(
+        asm,
+        positions=asm.positions[idx],
+        volumes=asm.volumes[idx],
+        contact_volumes=asm.contact_volumes[idx],
+        links=links[lk].astype(asm.links.dtype),
+        **per_link,
+        free_cells=new[asm.free_cells[free]].astype(asm.free_cells.dtype),
+        free_areas=asm.free_areas[free],
+        free_centroids=asm.free_centroids[free],
+        free_normals=asm.free_normals[free],
+        vertices=asm.vertices[used],
+        face_ptr=face_ptr.astype(asm.face_ptr.dtype),
+        face_vertices=face_vertices.reshape(-1).astype(asm.face_vertices.dtype),
+        face_cells=fc.astype(asm.face_cells.dtype),
+    )

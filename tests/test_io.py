@@ -11,11 +11,10 @@ import pytest
 
 from staticdem import seeds as sd
 from staticdem.errors import GeometryError
-from staticdem.geometry import Assembly, beam, block, plate
+from staticdem.geometry import Assembly, beam, block, plate, restrict
 from staticdem.io import (
     atomic_write,
     read_vtu,
-    restrict,
     write_json,
     write_links_vtu,
     write_npz,
