@@ -87,3 +87,124 @@ def energy(
 ) -> float:
     """Total nonlinear potential of the listed effects at a finite configuration."""
     return sum(EFFECTS[e].energy(asm, material, options, positions, rotations) for e in effects)
+
+
+# ------------------------------------------------------------------ block assembly
+#
+# The stiffness of one DOF group (docs/theory.md, "Block assembly") is formed from the
+# effects' link coefficients in g x g particle blocks (g DOF types per particle), and
+# only over the "active" particles: those with a free DOF in the group, or a nonzero
+# prescribed value. A link row reaches the free system only through its active ends;
+# a cell row only through the active particles of its cell's star.
+
+
+def touched_components(strain: Strain, types: tuple[int, ...]) -> np.ndarray:
+    """The components of a strain with a nonzero coefficient on some DOF of ``types``."""
+    hit = np.zeros(strain.components, bool)
+    for block, first in zip(strain.blocks, (0, 3, 0, 3), strict=True):
+        cols = [t - first for t in types if first <= t < first + 3]
+        if block is not None and cols:
+            hit |= np.any(block[:, :, cols], axis=(1, 2))
+    return np.flatnonzero(hit)
+
+
+def group_coefficients(
+    strains: list[Strain], types: tuple[int, ...], links: np.ndarray
+) -> tuple[np.ndarray, list[np.ndarray]]:
+    """The rows of ``strains`` on one DOF group's DOFs, at both ends of the given links.
+
+    Returns ``coef`` (len(links), R, 2, g), stacking the strains' components that touch
+    the group (``coef[:, :, 0]`` on end A, ``coef[:, :, 1]`` on end B), and each
+    strain's (R_s, M or N) weights of those components.
+    """
+    touched = [touched_components(s, types) for s in strains]
+    coef = np.zeros((links.size, sum(t.size for t in touched), 2, len(types)))
+    weights, row = [], 0
+    for s, comps in zip(strains, touched, strict=True):
+        rows = slice(row, row + comps.size)
+        for block, side, first in zip(s.blocks, (0, 0, 1, 1), (0, 3, 0, 3), strict=True):
+            for j, dof in enumerate(types):
+                if block is not None and first <= dof < first + 3:
+                    coef[:, rows, side, j] = block[comps[:, None], links, dof - first].T
+        weights.append(s.weights.reshape(s.components, -1)[comps])
+        row += comps.size
+    return coef, weights
+
+
+# A strain operator here is in (1, g) blocks: one block per particle that a row
+# touches. Each part below is (blocks (nnzb, g), block columns, blocks per row).
+
+
+def link_rows(links: np.ndarray, coef: np.ndarray, index: np.ndarray):
+    """The link rows, each with a block for each end of its link.
+
+    ``links`` (M', 2) have at least one active end; ``index`` numbers the active
+    particles and is -1 elsewhere. An inactive end's block is zeroed and put on the
+    other end's column: every row keeps two blocks (no selection pass), adding nothing.
+    """
+    cols = index[links]
+    for end in (0, 1):
+        off = cols[:, end] < 0
+        coef[off, :, end] = 0.0
+        cols[off, end] = cols[off, 1 - end]
+    m, r, _, g = coef.shape
+    cols = np.broadcast_to(cols[:, None, :], (m, r, 2))
+    return coef.reshape(-1, g), cols.ravel(), np.full(m * r, 2)
+
+
+def cell_rows(links: np.ndarray, gather: np.ndarray, coef: np.ndarray, index: np.ndarray):
+    """The cell rows that reach an active particle, and the cells they belong to.
+
+    The strain of cell P is sum over P's links l of gather[l] (coef_A q_A + coef_B q_B)
+    (eqs. 13 and 37), so each of its rows has a diagonal block, the sum of P's
+    own-end coefficients, and a block per neighbour. ``links`` are those with an
+    active end: no other link adds to a block on an active column.
+    """
+    m, r, _, g = coef.shape
+    n = index.size
+    a, b = links[:, 0], links[:, 1]
+    ids = np.arange(m)
+    at_a = sp.csr_matrix((gather[:, 0], (a, ids)), shape=(n, m))
+    at_b = sp.csr_matrix((gather[:, 1], (b, ids)), shape=(n, m))
+    own_end = [np.ascontiguousarray(coef[:, :, end]).reshape(m, r * g) for end in (0, 1)]
+    diag = np.asarray(at_a @ own_end[0] + at_b @ own_end[1]).reshape(n, r, g)
+    ia, ib = index[a], index[b]
+    own = np.flatnonzero(index >= 0)
+    to_b, to_a = np.flatnonzero(ib >= 0), np.flatnonzero(ia >= 0)
+    cell = np.concatenate([own, a[to_b], b[to_a]])
+    cols = np.concatenate([index[own], ib[to_b], ia[to_a]])
+    data = np.concatenate(
+        [
+            diag[own],
+            gather[to_b, 0, None, None] * coef[to_b, :, 1],
+            gather[to_a, 1, None, None] * coef[to_a, :, 0],
+        ]
+    )
+    cells = np.flatnonzero(np.bincount(cell, minlength=n))
+    renumber = np.full(n, -1)
+    renumber[cells] = np.arange(cells.size)
+    # row (cell, component); a counting sort of the blocks by row (coo -> csr), as no
+    # two blocks share a row and a column
+    rows = (r * renumber[cell])[:, None] + np.arange(r)
+    order = sp.csr_matrix(
+        (np.arange(1, rows.size + 1), (rows.ravel(), np.repeat(cols, r))),
+        shape=(r * cells.size, int(index.max()) + 1),
+    )
+    return (data.reshape(-1, g)[order.data - 1], order.indices, np.diff(order.indptr)), cells
+
+
+def stack_rows(parts, n_active: int) -> sp.bsr_matrix:
+    """One strain operator in (1, g) blocks from row parts, in order."""
+    data, indices, counts = (np.concatenate(x) for x in zip(*parts, strict=True))
+    g = data.shape[1]
+    indptr = np.concatenate([[0], np.cumsum(counts)])
+    return sp.bsr_matrix((data[:, None, :], indices, indptr), shape=(counts.size, g * n_active))
+
+
+def block_stiffness(c: sp.bsr_matrix, w: np.ndarray) -> sp.bsr_matrix:
+    """K = C^T diag(w) C for C in (1, g) blocks: one sparse product, K in g x g blocks."""
+    scale = np.repeat(w, np.diff(c.indptr))[:, None, None]
+    weighted = sp.bsr_matrix((c.data * scale, c.indices, c.indptr), shape=c.shape)
+    k = c.T @ weighted
+    k.sort_indices()  # the product leaves rows unsorted; PETSc's AIJ needs them sorted
+    return k

@@ -93,7 +93,7 @@ from .effects.base import Options
 from .errors import GeometryError, SceneError, SingularSystemError, SolverError, StaticDemError
 from .geometry import Assembly, _assemble, extrude_plate, restrict
 from .post import probe, varying_axes
-from .subsystems import clean, dof_groups, group_name
+from .subsystems import dof_groups, group_name
 from .supports import Constraints, constraints, load_vector
 from .tessellation import (
     DEGENERATE_FACE_FRACTION,
@@ -714,7 +714,7 @@ def local_rows(piece: Piece, scene, frame, held=None, f=None) -> LocalRows:
 
 def _owned_rows(piece: Piece, scene, opts: Options):
     asm = piece.asm
-    parts = [clean(s) for s in strains(asm, scene.material, scene.effects, opts)]
+    parts = strains(asm, scene.material, scene.effects, opts)
     c = sp.vstack([p.operator for p in parts], format="csr")
     w = np.concatenate([p.weights for p in parts])
     o0, o1 = 6 * piece.first, 6 * (piece.first + piece.n_owned)
@@ -722,7 +722,7 @@ def _owned_rows(piece: Piece, scene, opts: Options):
     owned_part.eliminate_zeros()
     touch = np.flatnonzero(np.diff(owned_part.indptr))
     c, w = c[touch], w[touch]
-    return c, w, dof_groups([c]), int(sum(p.operator.shape[0] for p in parts))
+    return c, w, dof_groups(parts), int(sum(p.operator.shape[0] for p in parts))
 
 
 def check_owned_stiffness(rows: LocalRows, effects: tuple[str, ...]) -> None:

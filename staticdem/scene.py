@@ -29,7 +29,7 @@ from .geometry import Assembly
 from .material import Material
 from .post import PROBE_METHODS, probe
 from .solve import LinearSolver, Solution, SolverSettings, check_supports
-from .subsystems import Subsystem, auto_effects, build_subsystems, clean, describe, dof_groups
+from .subsystems import Subsystem, auto_effects, build_subsystems, describe, dof_groups
 from .supports import Constraints, constraints, load_vector
 
 _REGION = {
@@ -338,8 +338,8 @@ def assemble_subsystems(
     asm: Assembly, scene: Scene, opts: Options, f: np.ndarray, held: Constraints
 ):
     """The loaded decoupled groups' free systems (one group of all 6 DOF types if not reducing)."""
-    parts = [clean(s) for s in strains(asm, scene.material, scene.effects, opts)]
-    groups = dof_groups([p.operator for p in parts]) if scene.solver.reduce else [tuple(range(6))]
+    parts = strains(asm, scene.material, scene.effects, opts)
+    groups = dof_groups(parts) if scene.solver.reduce else [tuple(range(6))]
     matrix_free = scene.solver.method == "matrix_free"
     return build_subsystems(parts, f, held.mask, held.values, groups, matrix_free)
 

@@ -9,11 +9,13 @@ from a table of special cases:
   section gives axial, torsion and two bending planes; a block gives one group. Only
   the groups that carry a load or a prescribed value are solved, each on its own;
   the rest stay exactly zero;
-- a strain row that touches only held DOFs adds nothing to the free system and is
-  dropped, which is what clamped regions cost.
+- a particle whose DOFs of a group are all held at zero adds nothing to that group's
+  free system: only the strain rows reaching the other ("active") particles are
+  assembled, which is what clamped regions cost.
 
-K restricted to one group's free DOFs is C_gf^T W C_gf; the held DOFs enter the right
-side as -C_gf^T W C_gc u_c, with no matrix for them ever formed.
+K restricted to one group's free DOFs is C_gf^T W C_gf, assembled in particle blocks
+(:func:`staticdem.assembly.block_stiffness`); the prescribed values enter the right
+side as -K_fc u_c.
 """
 
 from __future__ import annotations
@@ -24,7 +26,14 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
-from .assembly import DOF_NAMES
+from .assembly import (
+    DOF_NAMES,
+    block_stiffness,
+    cell_rows,
+    group_coefficients,
+    link_rows,
+    stack_rows,
+)
 from .effects import EFFECTS, Strain
 from .errors import SingularSystemError
 from .material import Material
@@ -52,21 +61,40 @@ def group_name(types: tuple[int, ...]) -> str:
     return GROUP_NAMES.get(types, "+".join(DOF_NAMES[t] for t in types))
 
 
-def dof_groups(operators: list[sp.csr_matrix]) -> list[tuple[int, ...]]:
+def nonzero_pattern(strain: Strain) -> np.ndarray:
+    """(R, M, 2, 6) bool: where each link's rows have a nonzero coefficient, by end and
+    DOF type."""
+    pattern = np.zeros((strain.components, len(strain.links), 2, 6), bool)
+    for block, end, first in zip(strain.blocks, (0, 0, 1, 1), (0, 3, 0, 3), strict=True):
+        if block is not None:
+            np.not_equal(block, 0.0, out=pattern[:, :, end, first : first + 3])
+    return pattern
+
+
+def _members(strain: Strain) -> sp.csr_matrix:
+    """(N, M) 1 where a cell's strain gathers a link's rows with a nonzero weight."""
+    m = len(strain.links)
+    weight = (strain.gather != 0).T.ravel().astype(np.float32)
+    cells, links = strain.links.T.ravel(), np.tile(np.arange(m), 2)
+    return sp.csr_matrix((weight, (cells, links)), shape=(strain.n_particles, m))
+
+
+def dof_groups(strains: list[Strain]) -> list[tuple[int, ...]]:
     """Partition the 6 DOF types into groups that no strain row couples.
 
-    Two types are joined when some row has nonzeros on both; the groups are the
-    connected components of that 6-node graph.
+    Two types are joined when some row has nonzeros on both (a cell row has every
+    type of the link rows it gathers); the groups are the connected components of
+    that 6-node graph.
     """
     link = np.zeros((6, 6), bool)
-    for c in operators:
-        lengths = np.diff(c.indptr)
-        rows = np.flatnonzero(lengths)
-        types = c.indices % 6
-        # every type in a row is linked to the type of the row's first entry
-        lead = np.repeat(types[c.indptr[rows]], lengths[rows])
-        link[lead, types] = True
-    n, label = connected_components(sp.csr_matrix(link | link.T), directed=False)
+    for s in strains:
+        members = None if s.gather is None else _members(s)
+        for rows in nonzero_pattern(s):
+            t = (rows[:, 0] | rows[:, 1]).astype(np.float32)  # (M, 6): types of each row
+            if members is not None:
+                t = ((members @ t) > 0).astype(np.float32)
+            link |= (t.T @ t) > 0
+    n, label = connected_components(sp.csr_matrix(link), directed=False)
     return sorted(tuple(int(t) for t in np.flatnonzero(label == g)) for g in range(n))
 
 
@@ -83,36 +111,68 @@ class Subsystem:
     rows_total: int
 
 
-def clean(strain: Strain) -> Strain:
-    """Drop stored zeros, so that a row's sparsity says which DOFs it really touches."""
-    c = strain.operator
-    c.eliminate_zeros()  # in place: the operator is this effect's own, freshly built
-    return Strain(strain.name, c, strain.weights)
-
-
-def restrict_columns(c: sp.csr_matrix, local: np.ndarray) -> sp.csr_matrix:
-    """C with only the columns where ``local >= 0``, renumbered to ``local``, by rows."""
-    new = local.astype(c.indices.dtype)[c.indices]
-    kept = np.flatnonzero(new >= 0)
-    # the kept entries before each row start; np.cumsum of a boolean mask is slow
-    indptr = np.searchsorted(kept, c.indptr).astype(c.indptr.dtype)
-    return sp.csr_matrix(
-        (c.data[kept], new[kept], indptr), shape=(c.shape[0], int(local.max()) + 1)
-    )
-
-
 def check_stiffness(strains: list[Strain], held_mask: np.ndarray) -> None:
     """Refuse a free DOF that no strain row reaches: it is a mechanism, loaded or not."""
-    reached = np.zeros(held_mask.size, bool)
+    links = strains[0].links
+    hit = np.zeros((len(links), 2, 6), bool)  # the DOF types some row touches, per end
     for s in strains:
-        reached[s.operator.indices] = True
-    loose = np.flatnonzero(~reached & ~held_mask)
+        touched = np.any(nonzero_pattern(s), axis=0)
+        if s.gather is not None:  # a link whose rows no cell gathers reaches nothing
+            touched &= np.any(s.gather != 0, axis=1)[:, None, None]
+        hit |= touched
+    n = held_mask.size // 6
+    reached = np.zeros((n, 6), bool)
+    for end in (0, 1):
+        ends = sp.csr_matrix(
+            (np.ones(len(links), np.float32), (links[:, end], np.arange(len(links)))),
+            shape=(n, len(links)),
+        )
+        reached |= (ends @ hit[:, end].astype(np.float32)) > 0
+    loose = np.flatnonzero(~reached.ravel() & ~held_mask)
     if loose.size:
         dof = int(loose[0])
         raise SingularSystemError(
             f"effects: {loose.size} free DOF(s) have no stiffness, first DOF {DOF_NAMES[dof % 6]} of "
             f"particle {dof // 6}; the effects ({', '.join(s.name for s in strains)}) leave them free"
         )
+
+
+def group_operator(
+    strains: list[Strain], types: tuple[int, ...], active: np.ndarray
+) -> tuple[sp.bsr_matrix, np.ndarray]:
+    """The strain rows of one DOF group that reach its active particles: (C, w).
+
+    C is in (1, g) blocks over the active particles' group DOFs: the link effects'
+    rows, then the cell effects' rows, stacked so that K = C^T W C is one product.
+    """
+    index = np.full(active.size, -1)
+    index[active] = np.arange(int(active.sum()))
+    links = strains[0].links
+    kept = np.flatnonzero(active[links[:, 0]] | active[links[:, 1]])
+    parts, weights = [], []
+    link_strains = [s for s in strains if s.gather is None]
+    if link_strains:
+        coef, w = group_coefficients(link_strains, types, kept)
+        parts.append(link_rows(links[kept], coef, index))
+        weights.append(np.concatenate([x[:, kept] for x in w]).T.ravel())
+    for group in _same_gather([s for s in strains if s.gather is not None]):
+        coef, w = group_coefficients(group, types, kept)
+        rows, cells = cell_rows(links[kept], group[0].gather[kept], coef, index)
+        parts.append(rows)
+        weights.append(np.concatenate(w)[:, cells].T.ravel())
+    return stack_rows(parts, int(active.sum())), np.concatenate(weights)
+
+
+def _same_gather(strains: list[Strain]) -> list[list[Strain]]:
+    """Cell strains grouped by their gather (the volume strains share one)."""
+    groups: list[list[Strain]] = []
+    for s in strains:
+        same = [g for g in groups if np.array_equal(g[0].gather, s.gather)]
+        if same:
+            same[0].append(s)
+        else:
+            groups.append([s])
+    return groups
 
 
 def build_subsystems(
@@ -125,37 +185,37 @@ def build_subsystems(
 ) -> tuple[list[Subsystem], list[str]]:
     """The loaded groups' free systems, and the names of the groups left at zero.
 
-    With ``matrix_free`` each system's K is a :class:`StrainOperator` instead of a matrix.
+    Each group is assembled in particle blocks over its active particles (those with
+    a free DOF of the group, or a nonzero prescribed one), so fully held regions cost
+    nothing. The prescribed values enter the right side as -K_fc u_c. With
+    ``matrix_free`` each system's K is a :class:`StrainOperator` instead of a matrix.
     """
-    n_dofs = f.size
-    dof_type = np.arange(n_dofs) % 6
+    n = f.size // 6
     check_stiffness(strains, held_mask)
     loaded = (f != 0) | (held_mask & (held_values != 0))
-    # all effects' rows in one operator: one product per group instead of one per effect
-    c_all = sp.vstack([s.operator for s in strains], format="csr")
-    w_all = np.concatenate([s.weights for s in strains])
+    rows_total = int(sum(s.weights.size for s in strains))
     systems, idle = [], []
     for types in groups:
-        in_group = np.isin(dof_type, types)
-        if not np.any(loaded & in_group):
+        cols = 6 * np.arange(n)[:, None] + np.asarray(types)
+        if not np.any(loaded[cols]):
             idle.append(group_name(types))
             continue
-        free = np.flatnonzero(in_group & ~held_mask)
-        local = np.full(n_dofs, -1)
-        local[free] = np.arange(free.size)
-        cf = restrict_columns(c_all, local)
-        rows = np.flatnonzero(np.diff(cf.indptr))  # rows that reach a free DOF
-        cf, w = cf[rows], w_all[rows]
-        weighted = sp.csr_matrix(
-            (cf.data * np.repeat(w, np.diff(cf.indptr)), cf.indices, cf.indptr), shape=cf.shape
-        )
-        K = StrainOperator(cf, w) if matrix_free else (cf.T.tocsr() @ weighted).tocsr()
-        rhs = f[free].astype(float)
-        held = np.flatnonzero(in_group & held_mask)
-        if held.size and np.any(held_values[held]):
-            rhs -= weighted.T @ (c_all[rows][:, held] @ held_values[held])
+        held = held_mask[cols]
+        active = ~held.all(axis=1) | np.any(held & (held_values[cols] != 0), axis=1)
+        dofs_active = cols[active].ravel()
+        free = ~held_mask[dofs_active]
+        c, w = group_operator(strains, types, active)
+        u_held = np.where(free, 0.0, held_values[dofs_active])
+        if matrix_free:
+            K = StrainOperator(c, w, free)
+            rhs = f[dofs_active[free]] - K.held_load(u_held)
+        else:
+            k_active = block_stiffness(c, w).tocsr()
+            rhs = f[dofs_active[free]] - (k_active @ u_held)[free]
+            K = k_active if free.all() else k_active[free][:, free]
+        rows_kept = int(c.shape[0])
         systems.append(
-            Subsystem(group_name(types), types, free, K, rhs, int(rows.size), int(c_all.shape[0]))
+            Subsystem(group_name(types), types, dofs_active[free], K, rhs, rows_kept, rows_total)
         )
     return systems, idle
 
@@ -164,26 +224,38 @@ class StrainOperator:
     """K_ff = C_f^T diag(w) C_f applied as products, never formed (``solver.method =
     "matrix_free"``).
 
-    It stores the strain rows, which on a plate's bending subsystem need less memory
-    than K itself, because the volumetric terms couple two rings of neighbours in K
-    but only one in each row of C.
+    It stores the group's strain rows, which on a plate's bending subsystem need less
+    memory than K itself, because the volumetric terms couple two rings of neighbours
+    in K but only one in each row of C.
     """
 
-    def __init__(self, cf: sp.csr_matrix, w: np.ndarray) -> None:
-        self.cf, self.cft, self.w = cf, cf.T.tocsr(), w
-        self.shape = (cf.shape[1], cf.shape[1])
-        self.nnz = cf.nnz
+    def __init__(self, c: sp.bsr_matrix, w: np.ndarray, free: np.ndarray) -> None:
+        self.c, self.ct, self.w, self.free = c.tocsr(), c.T.tocsr(), w, free
+        self.shape = (int(free.sum()),) * 2
+        self.nnz = self.c.nnz
+
+    def _apply(self, x_active: np.ndarray, absolute: bool = False) -> np.ndarray:
+        c, ct = (abs(self.c), abs(self.ct)) if absolute else (self.c, self.ct)
+        return ct @ (self.w * (c @ x_active))
+
+    def _expand(self, x: np.ndarray) -> np.ndarray:
+        full = np.zeros(self.free.size)
+        full[self.free] = x
+        return full
 
     def __matmul__(self, x: np.ndarray) -> np.ndarray:
-        return self.cft @ (self.w * (self.cf @ x))
+        return self._apply(self._expand(x))[self.free]
+
+    def held_load(self, u_held: np.ndarray) -> np.ndarray:
+        """K_fc u_c, the load of the prescribed values on the free DOFs."""
+        return self._apply(u_held)[self.free] if np.any(u_held) else 0.0
 
     def diagonal(self) -> np.ndarray:
-        return np.asarray(self.cf.multiply(self.cf).T @ self.w).ravel()
+        return np.asarray(self.c.multiply(self.c).T @ self.w).ravel()[self.free]
 
     def abs_matvec(self, x: np.ndarray) -> np.ndarray:
         """|C|^T w |C| x, an upper bound of |K| x (for the rounding floor)."""
-        a = abs(self.cf)
-        return a.T @ (self.w * (a @ x))
+        return self._apply(self._expand(x), absolute=True)[self.free]
 
     def tocsr(self) -> StrainOperator:
         return self

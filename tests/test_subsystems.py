@@ -84,25 +84,18 @@ def test_plate_groups_are_bending_and_membrane():
         ("normal", "volumetric", "shear", "bending", "volumetric_bending"),
         Options(),
     )
-    from staticdem.subsystems import clean
-
-    assert dof_groups([clean(p).operator for p in parts]) == [(0, 1, 5), (2, 3, 4)]
+    assert dof_groups(parts) == [(0, 1, 5), (2, 3, 4)]
 
 
 def test_beam_splits_into_axial_torsion_and_two_bending_planes():
     asm = build_geometry(BEAM)
-    from staticdem.subsystems import clean
-
-    parts = [
-        clean(p)
-        for p in strains(
-            asm,
-            Material(1.0, 0.3),
-            ("normal", "volumetric", "shear", "bending", "volumetric_bending"),
-            Options(),
-        )
-    ]
-    assert dof_groups([p.operator for p in parts]) == [(0,), (1, 5), (2, 4), (3,)]
+    parts = strains(
+        asm,
+        Material(1.0, 0.3),
+        ("normal", "volumetric", "shear", "bending", "volumetric_bending"),
+        Options(),
+    )
+    assert dof_groups(parts) == [(0,), (1, 5), (2, 4), (3,)]
 
 
 @pytest.mark.parametrize(

@@ -9,6 +9,7 @@ E = 1/2 (C q)^T diag(w) (C q) and its stiffness is C^T diag(w) C.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 import scipy.sparse as sp
@@ -23,16 +24,82 @@ LEVER_CHOICES = ("midpoint", "centroid")
 
 @dataclass(frozen=True)
 class Strain:
-    """A linearised effect: energy = 1/2 (C q)^T diag(weights) (C q)."""
+    """A linearised effect: energy = 1/2 (C q)^T diag(weights) (C q).
+
+    The rows come in R components. A link effect has R rows per link; a cell effect
+    has R rows per particle, each a weighted sum of its links' rows (the volume
+    strains of eqs. 13 and 37). Both are stored by their link coefficients, which is
+    what the block assembly (:mod:`staticdem.assembly`) reads; the sparse C is built
+    from them on demand.
+
+    Attributes
+    ----------
+    name : the effect's scene name.
+    links : (M, 2) particles A and B of each link.
+    n_particles : N, so that C has 6 N columns.
+    blocks : coefficients of each link's R rows on (u_A, theta_A, u_B, theta_B), each
+        (R, M, 3) or None where the rows do not involve those DOFs.
+    weights : (R M,) for link rows or (R N,) for cell rows, component-major.
+    gather : None for a link effect; else (M, 2), the weight of link l's rows in the
+        strain of particle A and of particle B.
+    """
 
     name: str
-    operator: sp.csr_matrix
+    links: np.ndarray
+    n_particles: int
+    blocks: tuple[np.ndarray | None, ...]
     weights: np.ndarray
+    gather: np.ndarray | None = None
+
+    @property
+    def components(self) -> int:
+        """R, the rows per link (or per particle)."""
+        return next(b.shape[0] for b in self.blocks if b is not None)
+
+    @cached_property
+    def operator(self) -> sp.csr_matrix:
+        """C, (R M or R N) x 6 N, without stored zeros."""
+        rows = [
+            link_rows(
+                self.links, self.n_particles, *(b if b is None else b[k] for b in self.blocks)
+            )
+            for k in range(self.components)
+        ]
+        if self.gather is not None:
+            gather = sp.csr_matrix(
+                (
+                    self.gather.T.ravel(),
+                    (self.links.T.ravel(), np.tile(np.arange(len(self.links)), 2)),
+                ),
+                shape=(self.n_particles, len(self.links)),
+            )
+            rows = [gather @ r for r in rows]
+        c = sp.vstack(rows, format="csr")
+        c.eliminate_zeros()
+        return c
 
     def stiffness(self) -> sp.csr_matrix:
         """C^T diag(w) C, symmetric positive semi-definite by construction."""
         c = self.operator
         return (c.T @ sp.diags(self.weights) @ c).tocsr()
+
+
+def link_strain(name: str, asm: Assembly, blocks, weights) -> Strain:
+    """A link effect from per-component lists of (M, 3) coefficients (or None)."""
+    return Strain(name, asm.links, asm.n_particles, _stack(blocks), np.concatenate(weights))
+
+
+def cell_strain(name: str, asm: Assembly, blocks, volumes: np.ndarray, weights) -> Strain:
+    """A cell effect: eps_A = (1 / V_A) sum over A's links of 1/2 S (link rows)."""
+    half = 0.5 * asm.areas
+    a, b = asm.links[:, 0], asm.links[:, 1]
+    gather = np.stack([half / volumes[a], half / volumes[b]], axis=1)
+    return Strain(name, asm.links, asm.n_particles, _stack(blocks), np.concatenate(weights), gather)
+
+
+def _stack(blocks) -> tuple[np.ndarray | None, ...]:
+    """Four per-component lists of (M, 3) arrays (or None) into (R, M, 3) arrays."""
+    return tuple(None if b is None else np.stack([np.asarray(x, float) for x in b]) for b in blocks)
 
 
 @dataclass(frozen=True)
@@ -67,14 +134,14 @@ def lever_point(asm: Assembly, options: Options) -> np.ndarray:
     return 0.5 * (asm.positions[a] + asm.positions[b])
 
 
-def link_rows(asm: Assembly, ua, ta, ub, tb) -> sp.csr_matrix:
+def link_rows(links: np.ndarray, n_particles: int, ua, ta, ub, tb) -> sp.csr_matrix:
     """One sparse row per link from (M, 3) coefficients on u_A, theta_A, u_B, theta_B.
 
     A coefficient given as None is zero. Each row has the same number of entries, so
     the CSR arrays are laid out directly, with no COO sort.
     """
-    m = asm.n_links
-    a, b = asm.links[:, 0], asm.links[:, 1]
+    m = len(links)
+    a, b = links[:, 0], links[:, 1]
     blocks = [
         (c, p, off)
         for c, p, off in ((ua, a, 0), (ta, a, 3), (ub, b, 0), (tb, b, 3))
@@ -87,7 +154,7 @@ def link_rows(asm: Assembly, ua, ta, ub, tb) -> sp.csr_matrix:
     width = cols.shape[1]
     return sp.csr_matrix(
         (data.ravel(), cols.ravel(), np.arange(0, m * width + 1, width)),
-        shape=(m, DOF_PER_PARTICLE * asm.n_particles),
+        shape=(m, DOF_PER_PARTICLE * n_particles),
     )
 
 

@@ -10,12 +10,11 @@ J, which the paper does not define, is chosen by ``Options.torsion``.
 from __future__ import annotations
 
 import numpy as np
-import scipy.sparse as sp
 
 from ..errors import SceneError
 from ..geometry import Assembly
 from ..material import Material
-from .base import TORSION_CHOICES, Options, Strain, link_rows, rotate
+from .base import TORSION_CHOICES, Options, Strain, link_strain, rotate
 
 NAME = "bending"
 
@@ -42,10 +41,9 @@ def _moments(asm: Assembly, options: Options) -> tuple[np.ndarray, np.ndarray, n
 def strain(asm: Assembly, material: Material, options: Options) -> Strain:
     """Three rows per link, dtheta . (n, s, t), weights Ks (J, I^t, I^s) / D_eq."""
     axes = (asm.normals, asm.axis_s, asm.axis_t)
-    rows = [link_rows(asm, None, -e, None, e) for e in axes]
     k = material.Ks / asm.distances
-    weights = np.concatenate([k * m for m in _moments(asm, options)])
-    return Strain(NAME, sp.vstack(rows).tocsr(), weights)
+    weights = [k * m for m in _moments(asm, options)]
+    return link_strain(NAME, asm, (None, [-e for e in axes], None, list(axes)), weights)
 
 
 def energy(

@@ -10,7 +10,7 @@ import numpy as np
 
 from ..geometry import Assembly
 from ..material import Material
-from .base import Options, Strain, link_rows
+from .base import Options, Strain, link_strain
 
 NAME = "normal"
 
@@ -18,8 +18,9 @@ NAME = "normal"
 def strain(asm: Assembly, material: Material, options: Options) -> Strain:
     """Rows (u_B - u_A) . n, weights Ks S / D_eq."""
     n = asm.normals
-    c = link_rows(asm, -n, None, n, None)
-    return Strain(NAME, c, material.Ks * asm.areas / asm.distances)
+    return link_strain(
+        NAME, asm, ([-n], None, [n], None), [material.Ks * asm.areas / asm.distances]
+    )
 
 
 def energy(

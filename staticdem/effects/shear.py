@@ -10,11 +10,10 @@ delta = u_B - u_A + theta_B x (P - B) - theta_A x (P - A).
 from __future__ import annotations
 
 import numpy as np
-import scipy.sparse as sp
 
 from ..geometry import Assembly
 from ..material import Material
-from .base import Options, Strain, lever_point, link_rows, rotate, shear_reduction
+from .base import Options, Strain, lever_point, link_strain, rotate, shear_reduction
 
 NAME = "shear"
 
@@ -31,14 +30,16 @@ def strain(asm: Assembly, material: Material, options: Options) -> Strain:
     p = lever_point(asm, options)
     ra = p - asm.positions[asm.links[:, 0]]
     rb = p - asm.positions[asm.links[:, 1]]
-    rows = [
-        link_rows(asm, -e, -np.cross(ra, e), e, np.cross(rb, e)) for e in (asm.axis_s, asm.axis_t)
-    ]
+    axes = (asm.axis_s, asm.axis_t)
+    blocks = (
+        [-e for e in axes],
+        [-np.cross(ra, e) for e in axes],
+        list(axes),
+        [np.cross(rb, e) for e in axes],
+    )
     k = material.Ks * asm.areas / asm.distances
     factor = stiffness_factors(asm, options)
-    return Strain(
-        NAME, sp.vstack(rows).tocsr(), np.concatenate([k * factor[:, 0], k * factor[:, 1]])
-    )
+    return link_strain(NAME, asm, blocks, [k * factor[:, 0], k * factor[:, 1]])
 
 
 def energy(

@@ -9,11 +9,10 @@ which is the volumetric force of eq. 15 with eq. 14.
 from __future__ import annotations
 
 import numpy as np
-import scipy.sparse as sp
 
 from ..geometry import Assembly
 from ..material import Material
-from .base import Options, Strain, incidence, link_rows, rotation_volumes
+from .base import Options, Strain, cell_strain, incidence, rotation_volumes
 
 NAME = "volumetric"
 
@@ -21,10 +20,9 @@ NAME = "volumetric"
 def strain(asm: Assembly, material: Material, options: Options) -> Strain:
     """One row per particle: eps^v_A, weight Kv V^theta_A."""
     n = asm.normals
-    compression = link_rows(asm, n, None, -n, None)  # D^n = -(u_B - u_A) . n
     vtheta = rotation_volumes(asm, material, options)
-    c = sp.diags(1.0 / vtheta) @ incidence(asm) @ sp.diags(0.5 * asm.areas) @ compression
-    return Strain(NAME, c.tocsr(), material.Kv * vtheta)
+    # D^n = -(u_B - u_A) . n
+    return cell_strain(NAME, asm, ([n], None, [-n], None), vtheta, [material.Kv * vtheta])
 
 
 def energy(

@@ -10,11 +10,10 @@ Linearised, u_AB = d^s (dtheta . t) s - d^t (dtheta . s) t, the same for A and B
 from __future__ import annotations
 
 import numpy as np
-import scipy.sparse as sp
 
 from ..geometry import Assembly
 from ..material import Material
-from .base import Options, Strain, incidence, link_rows, rotate, rotation_volumes
+from .base import Options, Strain, cell_strain, rotate, rotation_volumes
 
 NAME = "volumetric_bending"
 
@@ -25,12 +24,10 @@ def strain(asm: Assembly, material: Material, options: Options) -> Strain:
     dt = np.sqrt(asm.inertia_t / asm.areas)  # eq. 26
     s, t = asm.axis_s, asm.axis_t
     vtheta = rotation_volumes(asm, material, options)
-    gather = sp.diags(1.0 / vtheta) @ incidence(asm) @ sp.diags(0.5 * asm.areas)
-    rows = []
-    for k in range(3):
-        g = ds[:, None] * s[:, [k]] * t - dt[:, None] * t[:, [k]] * s  # d u_k / d dtheta
-        rows.append(gather @ link_rows(asm, None, -g, None, g))
-    return Strain(NAME, sp.vstack(rows).tocsr(), np.tile(material.Kv * vtheta, 3))
+    # d u_k / d dtheta, k = x, y, z
+    g = [ds[:, None] * s[:, [k]] * t - dt[:, None] * t[:, [k]] * s for k in range(3)]
+    weights = [material.Kv * vtheta] * 3
+    return cell_strain(NAME, asm, (None, [-x for x in g], None, g), vtheta, weights)
 
 
 def energy(

@@ -1,0 +1,138 @@
+"""The block assembly of each DOF group equals the restricted C^T W C of the effects.
+
+``build_subsystems`` forms K in particle blocks over the active particles only; the
+reference here is the 6N x 6N ``assembly.stiffness`` (each effect's sparse C^T W C,
+itself checked against the Hessian of the nonlinear energy in test_effects),
+restricted to the group's free DOFs. Supports mix clamped particles, particles with
+only some DOFs held, and nonzero prescribed values, so that every branch (inactive
+ends, partly held particles, the -K_fc u_c load) is exercised.
+"""
+
+from __future__ import annotations
+
+from functools import cache
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+from scipy.sparse.csgraph import connected_components
+
+from staticdem import seeds as sd
+from staticdem.assembly import stiffness, strains
+from staticdem.effects import EFFECTS, Options
+from staticdem.errors import SingularSystemError
+from staticdem.geometry import beam, block, plate
+from staticdem.material import Material
+from staticdem.subsystems import build_subsystems, check_stiffness, dof_groups
+
+ALL = tuple(EFFECTS)
+SECTION = np.array([[-0.25, -0.15], [0.25, -0.15], [0.25, 0.15], [-0.25, 0.15]])
+
+
+@cache
+def assembly(kind: str):
+    if kind == "plate":
+        pts = sd.jitter(sd.lattice([0.0, 0.0], [6.0, 5.0], 0.5), 0.5, 0.3, seed=3)
+        return plate(pts, np.array([[0.0, 0.0], [6.0, 0.0], [6.0, 5.0], [0.0, 5.0]]), 0.1)
+    if kind == "block":
+        pts = sd.jitter(sd.lattice([0.0, 0.0, 0.0], [2.0, 2.0, 2.0], 0.5), 0.5, 0.3, seed=4)
+        return block(pts, [0.0, 0.0, 0.0], [2.0, 2.0, 2.0])
+    return beam(np.sort(np.random.default_rng(2).uniform(0.0, 6.0, 14)), 6.0, SECTION)
+
+
+def supports(asm, seed: int = 0):
+    """Held DOFs and values: a clamped end region, partly held particles, prescribed values."""
+    rng = np.random.default_rng(seed)
+    x = asm.positions[:, 0]
+    mask = np.zeros((asm.n_particles, 6), bool)
+    mask[x < np.quantile(x, 0.2)] = True  # clamped: every DOF held at zero
+    partly = np.flatnonzero(x > np.quantile(x, 0.8))
+    mask[partly[:, None], rng.integers(0, 6, (partly.size, 2))] = True
+    values = np.zeros((asm.n_particles, 6))
+    prescribed = partly[: max(1, partly.size // 2)]
+    values[prescribed] = rng.normal(size=(prescribed.size, 6)) * 1e-3
+    values[~mask] = 0.0
+    clamped = mask.all(axis=1)
+    return mask.ravel(), values.ravel(), clamped
+
+
+def reference_groups(parts) -> list[tuple[int, ...]]:
+    """DOF groups from the sparse operators' nonzero patterns (an independent route)."""
+    link = np.zeros((6, 6), bool)
+    for s in parts:
+        c = s.operator.tocoo()
+        types = sp.csr_matrix((np.ones(c.nnz), (c.row, c.col % 6)), shape=(c.shape[0], 6))
+        t = (types > 0).astype(float)
+        link |= (t.T @ t).toarray() > 0
+    n, label = connected_components(sp.csr_matrix(link), directed=False)
+    return sorted(tuple(int(t) for t in np.flatnonzero(label == g)) for g in range(n))
+
+
+@pytest.mark.parametrize("kind", ["plate", "beam", "block"])
+@pytest.mark.parametrize("nu", [0.0, 0.3])
+def test_group_systems_equal_restricted_full_stiffness(kind, nu):
+    asm = assembly(kind)
+    mask, values, clamped = supports(asm)
+    material, opts = Material(2.0e7, nu), Options(clamped=clamped)
+    parts = strains(asm, material, ALL, opts)
+    groups = dof_groups(parts)
+    assert groups == reference_groups(parts)
+    k_full = stiffness(asm, material, ALL, opts).tocsr()
+    f = np.random.default_rng(1).normal(size=mask.size)
+    systems, idle = build_subsystems(parts, f, mask, values, groups)
+    assert not idle
+    for system in systems:
+        free = system.dofs
+        in_group = np.isin(np.arange(mask.size) % 6, system.types)
+        held = np.flatnonzero(in_group & mask)
+        assert np.array_equal(free, np.flatnonzero(in_group & ~mask))
+        k_ref = k_full[free][:, free]
+        scale = abs(k_ref).max()
+        assert abs(system.K - k_ref).max() <= 1e-13 * scale
+        assert abs(system.K - system.K.T).max() <= 1e-13 * scale
+        k = system.K  # PETSc's AIJ matrices need each row's columns sorted
+        assert sp.csr_matrix((k.data, k.indices, k.indptr), shape=k.shape).has_sorted_indices
+        rhs_ref = f[free] - k_full[free][:, held] @ values[held]
+        np.testing.assert_allclose(system.rhs, rhs_ref, rtol=0, atol=1e-12 * abs(rhs_ref).max())
+
+
+@pytest.mark.parametrize("kind", ["plate", "block"])
+def test_matrix_free_group_operator_equals_the_matrix(kind):
+    asm = assembly(kind)
+    mask, values, clamped = supports(asm, seed=5)
+    parts = strains(asm, Material(2.0e7, 0.3), ALL, Options(clamped=clamped))
+    f = np.random.default_rng(2).normal(size=mask.size)
+    groups = dof_groups(parts)
+    matrices, _ = build_subsystems(parts, f, mask, values, groups)
+    operators, _ = build_subsystems(parts, f, mask, values, groups, matrix_free=True)
+    for k, op in zip(matrices, operators, strict=True):
+        x = np.random.default_rng(3).normal(size=k.dofs.size)
+        scale = np.linalg.norm(k.K @ x)
+        assert np.linalg.norm(op.K @ x - k.K @ x) <= 1e-13 * scale
+        np.testing.assert_allclose(op.K.diagonal(), k.K.diagonal(), rtol=1e-13)
+        np.testing.assert_allclose(op.rhs, k.rhs, rtol=0, atol=1e-12 * abs(k.rhs).max())
+        assert np.all(op.K.abs_matvec(abs(x)) >= abs(k.K) @ abs(x) * (1 - 1e-12))
+
+
+def test_fully_held_particles_add_no_rows():
+    """Clamping half a plate leaves out the rows that reach only clamped particles."""
+    asm = assembly("plate")
+    parts = strains(asm, Material(2.0e7, 0.3), ALL, Options())
+    f = np.zeros(6 * asm.n_particles)
+    f[2::6] = 1.0
+    free_all = np.zeros(f.size, bool)
+    half = np.repeat(asm.positions[:, 0] < 3.0, 6)
+    (whole,), _ = build_subsystems(parts, f, free_all, np.zeros(f.size), [(2, 3, 4)])
+    (part,), _ = build_subsystems(parts, f, half, np.zeros(f.size), [(2, 3, 4)])
+    assert part.rows_kept < 0.7 * whole.rows_kept
+    assert part.rows_total == whole.rows_total
+
+
+def test_a_dof_no_row_reaches_is_refused():
+    asm = assembly("block")
+    parts = strains(asm, Material(2.0e7, 0.3), ("normal",), Options())
+    mask = np.zeros(6 * asm.n_particles, bool)
+    with pytest.raises(SingularSystemError, match="DOF rx of particle 0"):
+        check_stiffness(parts, mask)
+    mask[3::6] = mask[4::6] = mask[5::6] = True
+    check_stiffness(parts, mask)
