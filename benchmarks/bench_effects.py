@@ -1,4 +1,18 @@
-"""What each effect costs: strain-operator build time, rows and nonzeros, on one plate.
+"""What assembly costs: each effect's block stiffness, and the scene's assembly stage.
+
+On one jittered plate (the bench_scaling set-up, h = 0.1, nu = 0.25, clamped outside
+R = 10), three measurements, each run three times in one process:
+
+- each effect alone: its link coefficients (``strain``) and its 6-DOF block
+  stiffness over every particle (``group_operator`` + ``block_stiffness``);
+- all effects, 6 DOFs: the same for the five together;
+- the scene's assembly stage for a pressure load: coefficients, DOF groups, the
+  mechanism check and the bending group's K over its active particles, which is what
+  ``staticdem run`` times as "assembly".
+
+The first of the three runs touches fresh memory; on this virtual machine that alone
+costs up to half the time (docs/performance.md), so both the first and the best are
+reported. The rate is links per second of the whole measurement.
 
 Run:  python benchmarks/bench_effects.py [--n 100000] [--out FILE]
 """
@@ -11,10 +25,42 @@ import time
 import numpy as np
 
 from staticdem import seeds
-from staticdem.effects import EFFECTS, Options
+from staticdem.assembly import block_stiffness, strains
+from staticdem.effects import EFFECTS
 from staticdem.geometry import plate
 from staticdem.io import write_json
-from staticdem.material import Material
+from staticdem.scene import assemble_subsystems, effect_options, load_scene
+from staticdem.subsystems import group_operator
+from staticdem.supports import constraints, load_vector
+
+REPEATS = 3
+TARGET = 1.0e6  # links per second
+
+
+def timed(fn) -> tuple[float, float, object]:
+    """(first, best) wall seconds of REPEATS calls, and the last result."""
+    times, out = [], None
+    for _ in range(REPEATS):
+        out = None  # free the previous result before the next run
+        t0 = time.perf_counter()
+        out = fn()
+        times.append(time.perf_counter() - t0)
+    return times[0], min(times), out
+
+
+def plate_scene(n: int):
+    spacing = 22.0 / np.sqrt(n)
+    points = seeds.jitter(seeds.lattice([-11, -11], [11, 11], spacing), spacing, 0.25, seed=0)
+    asm = plate(points, [[-11, -11], [11, -11], [11, 11], [-11, 11]], 0.1)
+    scene = load_scene(
+        {
+            "geometry": {"kind": "plate", "size": [22.0, 22.0], "thickness": 0.1},
+            "material": {"E": 1.0e7, "nu": 0.25},
+            "supports": [{"kind": "clamped", "outside_circle": {"radius": 10.0}}],
+            "loads": [{"type": "pressure", "value": 1.0}],
+        }
+    )
+    return asm, scene
 
 
 def main() -> None:
@@ -22,45 +68,53 @@ def main() -> None:
     parser.add_argument("--n", type=int, default=100_000)
     parser.add_argument("--out", default="benchmarks/results/effects.json")
     args = parser.parse_args()
-    spacing = 22.0 / np.sqrt(args.n)
-    points = seeds.jitter(seeds.lattice([-11, -11], [11, 11], spacing), spacing, 0.25, seed=0)
-    asm = plate(points, [[-11, -11], [11, -11], [11, 11], [-11, 11]], 0.1)
-    material, options = Material(1.0e7, 0.25), Options()
-    rows, total = [], 0.0
-    for name, module in EFFECTS.items():
-        best = np.inf
-        for _ in range(3):
-            t0 = time.perf_counter()
-            strain = module.strain(asm, material, options)
-            k = strain.stiffness()
-            best = min(best, time.perf_counter() - t0)
-        total += best
+    asm, scene = plate_scene(args.n)
+    held = constraints(asm, scene.data["supports"])
+    f = load_vector(asm, scene.data["loads"], scene.material.density)
+    opts = effect_options(scene, held)
+    every = np.ones(asm.n_particles, bool)
+    all_dofs = tuple(range(6))
+
+    def full(effects):
+        def build():
+            c, w = group_operator(strains(asm, scene.material, effects, opts), all_dofs, every)
+            return block_stiffness(c, w)
+
+        return build
+
+    cases = [(name, full((name,))) for name in EFFECTS]
+    cases.append(("all effects, 6 DOFs", full(tuple(EFFECTS))))
+    cases.append(
+        ("scene assembly (bending group)", lambda: assemble_subsystems(asm, scene, opts, f, held))
+    )
+    rows = []
+    for name, fn in cases:
+        first, best, out = timed(fn)
+        nnz = out.nnz if hasattr(out, "nnz") else out[0][0].K.nnz
         rows.append(
             {
-                "effect": name,
-                "seconds": best,
-                "rows": strain.operator.shape[0],
-                "nnz_C": int(strain.operator.nnz),
-                "nnz_K": int(k.nnz),
+                "case": name,
+                "first_seconds": first,
+                "best_seconds": best,
+                "links_per_second_first": asm.n_links / first,
+                "links_per_second_best": asm.n_links / best,
+                "nnz_K": int(nnz),
             }
         )
         print(
-            f"{name:>20}: {best:6.3f} s  ({strain.operator.shape[0]:>8} rows, "
-            f"{strain.operator.nnz:>9} nnz in C, {k.nnz:>9} in K)"
+            f"{name:>32}: first {first:6.3f} s, best {best:6.3f} s  "
+            f"({asm.n_links / first / 1e6:.2f} / {asm.n_links / best / 1e6:.2f} M links/s, "
+            f"nnz K {nnz})"
         )
-    rate = asm.n_links / total
-    print(
-        f"{asm.n_particles} particles, {asm.n_links} links: all effects {total:.2f} s, "
-        f"{rate / 1e6:.2f} M links/s (target 1 M links/s)"
-    )
+    print(f"{asm.n_particles} particles, {asm.n_links} links; target {TARGET / 1e6:g} M links/s")
     write_json(
         args.out,
         {
             "n_particles": asm.n_particles,
             "n_links": asm.n_links,
-            "effects": rows,
-            "total_seconds": total,
-            "links_per_second": rate,
+            "repeats": REPEATS,
+            "target_links_per_second": TARGET,
+            "cases": rows,
         },
     )
 

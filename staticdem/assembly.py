@@ -202,9 +202,15 @@ def stack_rows(parts, n_active: int) -> sp.bsr_matrix:
 
 
 def block_stiffness(c: sp.bsr_matrix, w: np.ndarray) -> sp.bsr_matrix:
-    """K = C^T diag(w) C for C in (1, g) blocks: one sparse product, K in g x g blocks."""
-    scale = np.repeat(w, np.diff(c.indptr))[:, None, None]
-    weighted = sp.bsr_matrix((c.data * scale, c.indices, c.indptr), shape=c.shape)
-    k = c.T @ weighted
-    k.sort_indices()  # the product leaves rows unsorted; PETSc's AIJ needs them sorted
+    """K = C^T diag(w) C for C in (1, g) blocks: one sparse product, K in g x g blocks.
+
+    C is consumed: its blocks are scaled in place to W C.
+    """
+    ct = c.T
+    c.data *= np.repeat(w, np.diff(c.indptr))[:, None, None]  # in place: W C, no copy
+    k = ct @ c
+    # the product leaves each row's columns unsorted; PETSc's AIJ needs them sorted. In
+    # place: a sorted transpose (K is symmetric) measured slower, its copy being fresh
+    # memory
+    k.sort_indices()
     return k

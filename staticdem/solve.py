@@ -220,7 +220,7 @@ class LinearSolver:
         dofs: np.ndarray,
         hint: str = "",
     ) -> None:
-        self.K, self.settings, self.dofs, self.hint = K.tocsr(), settings, dofs, hint
+        self.K, self.settings, self.dofs, self.hint = _matrix(K), settings, dofs, hint
         # modes that vanish on these DOFs (a rotation about z on the bending DOFs) carry nothing
         self.near_null = near_null[:, np.linalg.norm(near_null, axis=0) > 0]
         self._check_diagonal()
@@ -246,15 +246,24 @@ class LinearSolver:
             self._ml = _hierarchy(self._a, self.near_null / self._scale[:, None], self.dofs)
 
     def _scaled(self, K):
-        d = sp.diags(self._scale)
-        return (d @ K @ d).tocsr()
+        """D K D with D = diag(scale), in K's own format (particle blocks stay blocks)."""
+        s = self._scale
+        if K.format != "bsr":
+            d = sp.diags(s)
+            return (d @ K @ d).tocsr()
+        r, c = K.blocksize
+        rows = np.repeat(np.arange(K.shape[0] // r), np.diff(K.indptr))
+        left = s[(r * rows)[:, None] + np.arange(r)]
+        right = s[(c * K.indices)[:, None] + np.arange(c)]
+        data = K.data * left[:, :, None] * right[:, None, :]
+        return sp.bsr_matrix((data, K.indices, K.indptr), shape=K.shape)
 
     def with_matrix(self, K: sp.csr_matrix) -> LinearSolver:
         """The same solver for a new K of the same pattern, reusing an AMG hierarchy."""
         if self._ml is None:
             return LinearSolver(K, self.settings, self.near_null, self.dofs, self.hint)
         other = copy.copy(self)
-        other.K = K.tocsr()
+        other.K = _matrix(K)
         other._check_diagonal()
         other._a = other._scaled(other.K)  # the old scaling and hierarchy precondition the new K
         return other
@@ -402,6 +411,11 @@ def pcg(a, b: np.ndarray, precondition, accepts, settings: SolverSettings):
     return None, it, true ** (1.0 / it) if true > 0 else 0.0
 
 
+def _matrix(K):
+    """K as CSR, unless it is in blocks (BSR) or a matrix-free operator already."""
+    return K if getattr(K, "format", None) == "bsr" else K.tocsr()
+
+
 def residual_floor(kff: sp.csr_matrix, x: np.ndarray, norm_b: float) -> float:
     """eps || |K| |x| || / ||b||: the relative residual of x rounded to doubles.
 
@@ -453,8 +467,7 @@ def _hierarchy(a: sp.csr_matrix, near_null: np.ndarray, dofs: np.ndarray):
     import pyamg
 
     block = particle_block_size(dofs)
-    if block > 1:
-        a = a.tobsr(blocksize=(block, block))
+    a = a.tobsr(blocksize=(block, block)) if block > 1 else a.tocsr()  # no copy if so already
     # a sparse LU of the coarsest level: pyamg's default dense pseudo-inverse costs
     # seconds once the near-null space has the plate's six modes
     return pyamg.smoothed_aggregation_solver(

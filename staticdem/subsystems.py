@@ -61,14 +61,13 @@ def group_name(types: tuple[int, ...]) -> str:
     return GROUP_NAMES.get(types, "+".join(DOF_NAMES[t] for t in types))
 
 
-def nonzero_pattern(strain: Strain) -> np.ndarray:
-    """(R, M, 2, 6) bool: where each link's rows have a nonzero coefficient, by end and
-    DOF type."""
-    pattern = np.zeros((strain.components, len(strain.links), 2, 6), bool)
-    for block, end, first in zip(strain.blocks, (0, 0, 1, 1), (0, 3, 0, 3), strict=True):
+def row_types(strain: Strain, k: int) -> np.ndarray:
+    """(M, 6) bool: the DOF types that component k of each link's rows touches."""
+    types = np.zeros((len(strain.links), 6), bool)
+    for block, first in zip(strain.blocks, (0, 3, 0, 3), strict=True):
         if block is not None:
-            np.not_equal(block, 0.0, out=pattern[:, :, end, first : first + 3])
-    return pattern
+            types[:, first : first + 3] |= block[k] != 0
+    return types
 
 
 def _members(strain: Strain) -> sp.csr_matrix:
@@ -89,8 +88,8 @@ def dof_groups(strains: list[Strain]) -> list[tuple[int, ...]]:
     link = np.zeros((6, 6), bool)
     for s in strains:
         members = None if s.gather is None else _members(s)
-        for rows in nonzero_pattern(s):
-            t = (rows[:, 0] | rows[:, 1]).astype(np.float32)  # (M, 6): types of each row
+        for k in range(s.components):
+            t = row_types(s, k).astype(np.float32)
             if members is not None:
                 t = ((members @ t) > 0).astype(np.float32)
             link |= (t.T @ t) > 0
@@ -105,7 +104,7 @@ class Subsystem:
     name: str
     types: tuple[int, ...]
     dofs: np.ndarray  # global free DOF indices of the group
-    K: sp.csr_matrix | StrainOperator
+    K: sp.bsr_matrix | sp.csr_matrix | StrainOperator
     rhs: np.ndarray
     rows_kept: int
     rows_total: int
@@ -116,10 +115,11 @@ def check_stiffness(strains: list[Strain], held_mask: np.ndarray) -> None:
     links = strains[0].links
     hit = np.zeros((len(links), 2, 6), bool)  # the DOF types some row touches, per end
     for s in strains:
-        touched = np.any(nonzero_pattern(s), axis=0)
-        if s.gather is not None:  # a link whose rows no cell gathers reaches nothing
-            touched &= np.any(s.gather != 0, axis=1)[:, None, None]
-        hit |= touched
+        # a link whose rows no cell gathers reaches nothing
+        gathered = True if s.gather is None else np.any(s.gather != 0, axis=1)[:, None]
+        for block, end, first in zip(s.blocks, (0, 0, 1, 1), (0, 3, 0, 3), strict=True):
+            if block is not None:
+                hit[:, end, first : first + 3] |= np.any(block, axis=0) & gathered
     n = held_mask.size // 6
     reached = np.zeros((n, 6), bool)
     for end in (0, 1):
@@ -210,9 +210,10 @@ def build_subsystems(
             K = StrainOperator(c, w, free)
             rhs = f[dofs_active[free]] - K.held_load(u_held)
         else:
-            k_active = block_stiffness(c, w).tocsr()
+            k_active = block_stiffness(c, w)
             rhs = f[dofs_active[free]] - (k_active @ u_held)[free]
-            K = k_active if free.all() else k_active[free][:, free]
+            # whole particles free: K stays in particle blocks, the layout AMG aggregates
+            K = k_active if free.all() else k_active.tocsr()[free][:, free]
         rows_kept = int(c.shape[0])
         systems.append(
             Subsystem(group_name(types), types, dofs_active[free], K, rhs, rows_kept, rows_total)

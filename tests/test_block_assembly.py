@@ -91,7 +91,7 @@ def test_group_systems_equal_restricted_full_stiffness(kind, nu):
         assert abs(system.K - k_ref).max() <= 1e-13 * scale
         assert abs(system.K - system.K.T).max() <= 1e-13 * scale
         k = system.K  # PETSc's AIJ matrices need each row's columns sorted
-        assert sp.csr_matrix((k.data, k.indices, k.indptr), shape=k.shape).has_sorted_indices
+        assert type(k)((k.data, k.indices, k.indptr), shape=k.shape).has_sorted_indices
         rhs_ref = f[free] - k_full[free][:, held] @ values[held]
         np.testing.assert_allclose(system.rhs, rhs_ref, rtol=0, atol=1e-12 * abs(rhs_ref).max())
 

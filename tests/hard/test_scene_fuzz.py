@@ -70,6 +70,9 @@ def test_mutated_scenes_give_a_result_or_a_project_error(mutations):
     for path, value in mutations:
         node = scene
         for key in path[:-1]:
+            # an earlier mutation may have emptied or replaced a table on this path
+            if isinstance(node, list) and not (isinstance(key, int) and key < len(node)):
+                break
             node = node[key]
             if not isinstance(node, dict | list):
                 break
