@@ -135,7 +135,7 @@ def group_coefficients(
 # touches. Each part below is (blocks (nnzb, g), block columns, blocks per row).
 
 
-def link_rows(links: np.ndarray, coef: np.ndarray, index: np.ndarray):
+def link_block_rows(links: np.ndarray, coef: np.ndarray, index: np.ndarray):
     """The link rows, each with a block for each end of its link.
 
     ``links`` (M', 2) have at least one active end; ``index`` numbers the active
@@ -152,7 +152,7 @@ def link_rows(links: np.ndarray, coef: np.ndarray, index: np.ndarray):
     return coef.reshape(-1, g), cols.ravel(), np.full(m * r, 2)
 
 
-def cell_rows(links: np.ndarray, gather: np.ndarray, coef: np.ndarray, index: np.ndarray):
+def cell_block_rows(links: np.ndarray, gather: np.ndarray, coef: np.ndarray, index: np.ndarray):
     """The cell rows that reach an active particle, and the cells they belong to.
 
     The strain of cell P is sum over P's links l of gather[l] (coef_A q_A + coef_B q_B)

@@ -29,9 +29,9 @@ from scipy.sparse.csgraph import connected_components
 from .assembly import (
     DOF_NAMES,
     block_stiffness,
-    cell_rows,
+    cell_block_rows,
     group_coefficients,
-    link_rows,
+    link_block_rows,
     stack_rows,
 )
 from .effects import EFFECTS, Strain
@@ -153,11 +153,11 @@ def group_operator(
     link_strains = [s for s in strains if s.gather is None]
     if link_strains:
         coef, w = group_coefficients(link_strains, types, kept)
-        parts.append(link_rows(links[kept], coef, index))
+        parts.append(link_block_rows(links[kept], coef, index))
         weights.append(np.concatenate([x[:, kept] for x in w]).T.ravel())
     for group in _same_gather([s for s in strains if s.gather is not None]):
         coef, w = group_coefficients(group, types, kept)
-        rows, cells = cell_rows(links[kept], group[0].gather[kept], coef, index)
+        rows, cells = cell_block_rows(links[kept], group[0].gather[kept], coef, index)
         parts.append(rows)
         weights.append(np.concatenate(w)[:, cells].T.ravel())
     return stack_rows(parts, int(active.sum())), np.concatenate(weights)
