@@ -8,6 +8,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from .effects import EFFECTS, Options, Strain
+from .effects.base import end_sum
 from .errors import SceneError
 from .geometry import Assembly
 from .material import Material
@@ -101,9 +102,9 @@ def energy(
 def touched_components(strain: Strain, types: tuple[int, ...]) -> np.ndarray:
     """The components of a strain with a nonzero coefficient on some DOF of ``types``."""
     hit = np.zeros(strain.components, bool)
-    for block, first in zip(strain.blocks, (0, 3, 0, 3), strict=True):
+    for block, _, first in strain.placed_blocks():
         cols = [t - first for t in types if first <= t < first + 3]
-        if block is not None and cols:
+        if cols:
             hit |= np.any(block[:, :, cols], axis=(1, 2))
     return np.flatnonzero(hit)
 
@@ -122,9 +123,9 @@ def group_coefficients(
     weights, row = [], 0
     for s, comps in zip(strains, touched, strict=True):
         rows = slice(row, row + comps.size)
-        for block, side, first in zip(s.blocks, (0, 0, 1, 1), (0, 3, 0, 3), strict=True):
+        for block, side, first in s.placed_blocks():
             for j, dof in enumerate(types):
-                if block is not None and first <= dof < first + 3:
+                if first <= dof < first + 3:
                     coef[:, rows, side, j] = block[comps[:, None], links, dof - first].T
         weights.append(s.weights.reshape(s.components, -1)[comps])
         row += comps.size
@@ -163,9 +164,7 @@ def cell_block_rows(links: np.ndarray, gather: np.ndarray, coef: np.ndarray, ind
     m, r, _, g = coef.shape
     n = index.size
     a, b = links[:, 0], links[:, 1]
-    ids = np.arange(m)
-    at_a = sp.csr_matrix((gather[:, 0], (a, ids)), shape=(n, m))
-    at_b = sp.csr_matrix((gather[:, 1], (b, ids)), shape=(n, m))
+    at_a, at_b = end_sum(links, n, gather[:, 0], 0.0), end_sum(links, n, 0.0, gather[:, 1])
     own_end = [np.ascontiguousarray(coef[:, :, end]).reshape(m, r * g) for end in (0, 1)]
     diag = np.asarray(at_a @ own_end[0] + at_b @ own_end[1]).reshape(n, r, g)
     ia, ib = index[a], index[b]

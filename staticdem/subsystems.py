@@ -35,6 +35,7 @@ from .assembly import (
     stack_rows,
 )
 from .effects import EFFECTS, Strain
+from .effects.base import end_sum
 from .errors import SingularSystemError
 from .material import Material
 
@@ -64,18 +65,15 @@ def group_name(types: tuple[int, ...]) -> str:
 def row_types(strain: Strain, k: int) -> np.ndarray:
     """(M, 6) bool: the DOF types that component k of each link's rows touches."""
     types = np.zeros((len(strain.links), 6), bool)
-    for block, first in zip(strain.blocks, (0, 3, 0, 3), strict=True):
-        if block is not None:
-            types[:, first : first + 3] |= block[k] != 0
+    for block, _, first in strain.placed_blocks():
+        types[:, first : first + 3] |= block[k] != 0
     return types
 
 
 def _members(strain: Strain) -> sp.csr_matrix:
     """(N, M) 1 where a cell's strain gathers a link's rows with a nonzero weight."""
-    m = len(strain.links)
-    weight = (strain.gather != 0).T.ravel().astype(np.float32)
-    cells, links = strain.links.T.ravel(), np.tile(np.arange(m), 2)
-    return sp.csr_matrix((weight, (cells, links)), shape=(strain.n_particles, m))
+    nonzero = strain.gather != 0
+    return end_sum(strain.links, strain.n_particles, nonzero[:, 0], nonzero[:, 1])
 
 
 def dof_groups(strains: list[Strain]) -> list[tuple[int, ...]]:
@@ -117,17 +115,12 @@ def check_stiffness(strains: list[Strain], held_mask: np.ndarray) -> None:
     for s in strains:
         # a link whose rows no cell gathers reaches nothing
         gathered = True if s.gather is None else np.any(s.gather != 0, axis=1)[:, None]
-        for block, end, first in zip(s.blocks, (0, 0, 1, 1), (0, 3, 0, 3), strict=True):
-            if block is not None:
-                hit[:, end, first : first + 3] |= np.any(block, axis=0) & gathered
+        for block, end, first in s.placed_blocks():
+            hit[:, end, first : first + 3] |= np.any(block, axis=0) & gathered
     n = held_mask.size // 6
     reached = np.zeros((n, 6), bool)
-    for end in (0, 1):
-        ends = sp.csr_matrix(
-            (np.ones(len(links), np.float32), (links[:, end], np.arange(len(links)))),
-            shape=(n, len(links)),
-        )
-        reached |= (ends @ hit[:, end].astype(np.float32)) > 0
+    for end, at_end in enumerate((end_sum(links, n, 1.0, 0.0), end_sum(links, n, 0.0, 1.0))):
+        reached |= (at_end @ hit[:, end].astype(float)) > 0
     loose = np.flatnonzero(~reached.ravel() & ~held_mask)
     if loose.size:
         dof = int(loose[0])

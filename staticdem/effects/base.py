@@ -51,6 +51,11 @@ class Strain:
     weights: np.ndarray
     gather: np.ndarray | None = None
 
+    def placed_blocks(self) -> list[tuple[np.ndarray, int, int]]:
+        """(coefficients (R, M, 3), link end 0 or 1, first DOF type) of each given block."""
+        places = ((0, 0), (0, 3), (1, 0), (1, 3))  # u_A, theta_A, u_B, theta_B
+        return [(b, e, f) for b, (e, f) in zip(self.blocks, places, strict=True) if b is not None]
+
     @property
     def components(self) -> int:
         """R, the rows per link (or per particle)."""
@@ -66,13 +71,7 @@ class Strain:
             for k in range(self.components)
         ]
         if self.gather is not None:
-            gather = sp.csr_matrix(
-                (
-                    self.gather.T.ravel(),
-                    (self.links.T.ravel(), np.tile(np.arange(len(self.links)), 2)),
-                ),
-                shape=(self.n_particles, len(self.links)),
-            )
+            gather = end_sum(self.links, self.n_particles, self.gather[:, 0], self.gather[:, 1])
             rows = [gather @ r for r in rows]
         c = sp.vstack(rows, format="csr")
         c.eliminate_zeros()
@@ -158,12 +157,21 @@ def link_rows(links: np.ndarray, n_particles: int, ua, ta, ub, tb) -> sp.csr_mat
     )
 
 
+def end_sum(links: np.ndarray, n_particles: int, weight_a, weight_b) -> sp.csr_matrix:
+    """(N, M) matrix with ``weight_a`` at (A, link) and ``weight_b`` at (B, link).
+
+    Applied to per-link terms it sums them per particle, each end with its weight
+    (an array of M, or a scalar).
+    """
+    m = len(links)
+    weights = np.concatenate([np.broadcast_to(weight_a, m), np.broadcast_to(weight_b, m)])
+    cols = np.tile(np.arange(m), 2)
+    return sp.csr_matrix((weights.astype(float), (links.T.ravel(), cols)), shape=(n_particles, m))
+
+
 def incidence(asm: Assembly) -> sp.csr_matrix:
     """(N, M) matrix with a 1 at (A, link) and (B, link): sums link terms per particle."""
-    m = asm.n_links
-    rows = asm.links.T.ravel()
-    cols = np.concatenate([np.arange(m), np.arange(m)])
-    return sp.csr_matrix((np.ones(2 * m), (rows, cols)), shape=(asm.n_particles, m))
+    return end_sum(asm.links, asm.n_particles, 1.0, 1.0)
 
 
 def effective_volume_fraction(asm: Assembly, clamped: np.ndarray | None) -> np.ndarray:
