@@ -1,10 +1,12 @@
 """What assembly costs: each effect's block stiffness, and the scene's assembly stage.
 
 On one jittered plate (the bench_scaling set-up, h = 0.1, nu = 0.25, clamped outside
-R = 10), three measurements, each run three times in one process:
+R = 10), three measurements, each run three times in one process, with each engine
+(``product``: one sparse product C^T W C; ``compiled``: the numba kernels of the
+``fast`` extra, on every core):
 
 - each effect alone: its link coefficients (``strain``) and its 6-DOF block
-  stiffness over every particle (``group_operator`` + ``block_stiffness``);
+  stiffness over every particle (``group_stiffness``);
 - all effects, 6 DOFs: the same for the five together;
 - the scene's assembly stage for a pressure load: coefficients, DOF groups, the
   mechanism check and the bending group's K over its active particles, which is what
@@ -12,7 +14,9 @@ R = 10), three measurements, each run three times in one process:
 
 The first of the three runs touches fresh memory; on this virtual machine that alone
 costs up to half the time (docs/performance.md), so both the first and the best are
-reported. The rate is links per second of the whole measurement.
+reported. The first compiled run also loads the kernels from numba's cache (about
+0.3 s, once per process); it is timed apart, before the cases. The rate is links per
+second of the whole measurement.
 
 Run:  python benchmarks/bench_effects.py [--n 100000] [--out FILE]
 """
@@ -25,12 +29,12 @@ import time
 import numpy as np
 
 from staticdem import seeds
-from staticdem.assembly import block_stiffness, strains
+from staticdem.assembly import compiled_kernels, strains
 from staticdem.effects import EFFECTS
 from staticdem.geometry import plate
 from staticdem.io import write_json
 from staticdem.scene import assemble_subsystems, effect_options, load_scene
-from staticdem.subsystems import group_operator
+from staticdem.subsystems import group_stiffness
 from staticdem.supports import constraints, load_vector
 
 REPEATS = 3
@@ -74,26 +78,39 @@ def main() -> None:
     opts = effect_options(scene, held)
     every = np.ones(asm.n_particles, bool)
     all_dofs = tuple(range(6))
+    t0 = time.perf_counter()
+    kernels = compiled_kernels()
+    if kernels is None:
+        raise SystemExit("bench_effects needs numba for the compiled engine: pip install '.[fast]'")
+    small = np.zeros(asm.n_particles, bool)
+    small[:100] = True
+    group_stiffness(strains(asm, scene.material, tuple(EFFECTS), opts), all_dofs, small, kernels)
+    load = time.perf_counter() - t0
+    print(f"kernels loaded in {load:.2f} s (numba cache; once per process)")
 
-    def full(effects):
+    def full(effects, engine):
         def build():
-            c, w = group_operator(strains(asm, scene.material, effects, opts), all_dofs, every)
-            return block_stiffness(c, w)
+            parts = strains(asm, scene.material, effects, opts)
+            return group_stiffness(parts, all_dofs, every, engine)[0]
 
         return build
 
-    cases = [(name, full((name,))) for name in EFFECTS]
-    cases.append(("all effects, 6 DOFs", full(tuple(EFFECTS))))
-    cases.append(
-        ("scene assembly (bending group)", lambda: assemble_subsystems(asm, scene, opts, f, held))
-    )
+    def scene_stage(compiled):
+        return lambda: assemble_subsystems(asm, scene, opts, f, held, compiled=compiled)
+
+    cases = []
+    for engine, modules in (("product", None), ("compiled", kernels)):
+        cases += [(name, engine, full((name,), modules)) for name in EFFECTS]
+        cases.append(("all effects, 6 DOFs", engine, full(tuple(EFFECTS), modules)))
+        cases.append(("scene assembly (bending group)", engine, scene_stage(modules is not None)))
     rows = []
-    for name, fn in cases:
+    for name, engine, fn in cases:
         first, best, out = timed(fn)
         nnz = out.nnz if hasattr(out, "nnz") else out[0][0].K.nnz
         rows.append(
             {
                 "case": name,
+                "engine": engine,
                 "first_seconds": first,
                 "best_seconds": best,
                 "links_per_second_first": asm.n_links / first,
@@ -102,7 +119,7 @@ def main() -> None:
             }
         )
         print(
-            f"{name:>32}: first {first:6.3f} s, best {best:6.3f} s  "
+            f"{name:>32} {engine:>8}: first {first:6.3f} s, best {best:6.3f} s  "
             f"({asm.n_links / first / 1e6:.2f} / {asm.n_links / best / 1e6:.2f} M links/s, "
             f"nnz K {nnz})"
         )
@@ -113,6 +130,8 @@ def main() -> None:
             "n_particles": asm.n_particles,
             "n_links": asm.n_links,
             "repeats": REPEATS,
+            "threads": kernels.nb.get_num_threads(),
+            "kernel_load_seconds": load,
             "target_links_per_second": TARGET,
             "cases": rows,
         },

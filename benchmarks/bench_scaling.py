@@ -4,6 +4,8 @@ Each size runs in a fresh subprocess, so that its peak memory (ru_maxrss, the
 process high-water mark) is its own. The plate is the Table 1 set-up refined: a 22 m
 square of jittered cells (no Lloyd relaxation), h = 0.1 m, nu = 0.25, clamped outside
 R = 10 m, pressure only, so the bending subsystem (uz, rx, ry) alone is solved.
+After the run each child times the assembly stage twice more, warm (its memory
+touched, the kernels loaded), and reports the best as ``assembly_warm_seconds``.
 
 Run:  python benchmarks/bench_scaling.py [--sizes 10000 30000 100000 300000 1000000]
                                           [--methods amg direct] [--out FILE]
@@ -29,7 +31,8 @@ def one_run(n: int, method: str) -> dict:
 
     from staticdem import seeds
     from staticdem.geometry import plate
-    from staticdem.scene import load_scene, run
+    from staticdem.scene import assemble_subsystems, effect_options, load_scene, run
+    from staticdem.supports import constraints, load_vector
 
     spacing = 22.0 / np.sqrt(n)
     t0 = time.perf_counter()
@@ -51,7 +54,18 @@ def one_run(n: int, method: str) -> dict:
         }
     )
     result = run(scene, assembly=asm)
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**20
     sub = result.subsystems[0]
+    # the assembly stage again, twice, with its memory and kernels warm: on this VM the
+    # first touch of fresh memory varies run to run (docs/performance.md)
+    held = constraints(asm, scene.data["supports"])
+    f = load_vector(asm, scene.data["loads"], scene.material.density)
+    opts = effect_options(scene, held)
+    warm = []
+    for _ in range(2):
+        t0 = time.perf_counter()
+        assemble_subsystems(asm, scene, opts, f, held)
+        warm.append(time.perf_counter() - t0)
     return {
         "n_particles": asm.n_particles,
         "n_links": asm.n_links,
@@ -67,8 +81,11 @@ def one_run(n: int, method: str) -> dict:
             "iterations": sub["solve_seconds"],
         },
         "residual_floor": result.solution.residual_floor,
+        "assembly_engine": sub["assembly"],
+        "assembly_warm_seconds": min(warm),
         "links_per_second": asm.n_links / result.timings["assembly"],
-        "peak_memory_gib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**20,
+        "links_per_second_warm": asm.n_links / min(warm),
+        "peak_memory_gib": peak,
     }
 
 
@@ -124,7 +141,9 @@ def main() -> None:
             s = row["seconds"]
             print(
                 f"{method:>6} {row['n_particles']:>9} particles: geometry {s['geometry']:7.2f} s, "
-                f"assembly {s['assembly']:6.2f} s ({row['links_per_second'] / 1e6:.2f} M links/s), "
+                f"assembly {s['assembly']:6.2f} s ({row['links_per_second'] / 1e6:.2f} M links/s; "
+                f"warm {row['assembly_warm_seconds']:.2f} s, "
+                f"{row['links_per_second_warm'] / 1e6:.2f} M links/s; {row['assembly_engine']}), "
                 f"solve {s['solve']:7.2f} s (setup {s['solver_setup']:.2f} s, {row['iterations']} it), "
                 f"peak {row['peak_memory_gib']:.2f} GiB",
                 flush=True,

@@ -2,7 +2,13 @@
 
 from __future__ import annotations
 
+import importlib
+import importlib.util
+import os
 from collections.abc import Iterable
+from concurrent.futures import ThreadPoolExecutor
+from functools import cache
+from types import ModuleType
 
 import numpy as np
 import scipy.sparse as sp
@@ -19,13 +25,24 @@ DOF_NAMES = ("ux", "uy", "uz", "rx", "ry", "rz")
 def strains(
     asm: Assembly, material: Material, effects: Iterable[str], options: Options
 ) -> list[Strain]:
-    """The linearised strain operator of each named effect."""
-    out = []
-    for name in effects:
+    """The linearised strain operator of each named effect.
+
+    The effects are built in threads: their numpy arithmetic releases the GIL, and at
+    a million links two threads build them 1.7x faster than one
+    (benchmarks/bench_effects.py).
+    """
+    names = list(effects)
+    for name in names:
         if not isinstance(name, str) or name not in EFFECTS:
             raise SceneError(f"effects: unknown effect {name!r}; choose from {sorted(EFFECTS)}")
-        out.append(EFFECTS[name].strain(asm, material, options))
-    return out
+
+    def build(name: str) -> Strain:
+        strain = EFFECTS[name].strain(asm, material, options)
+        strain.type_codes  # noqa: B018 (computed here, in the worker thread)
+        return strain
+
+    with ThreadPoolExecutor(max_workers=max(1, min(len(names), os.cpu_count() or 1))) as pool:
+        return list(pool.map(build, names))
 
 
 def stiffness(
@@ -99,34 +116,45 @@ def energy(
 # a cell row only through the active particles of its cell's star.
 
 
+@cache
+def compiled_kernels() -> ModuleType | None:
+    """The compiled block-assembly kernels (:mod:`staticdem._kernels`), or None where
+    numba (the ``fast`` extra) is not installed."""
+    if importlib.util.find_spec("numba") is None:
+        return None
+    return importlib.import_module("staticdem._kernels")
+
+
 def touched_components(strain: Strain, types: tuple[int, ...]) -> np.ndarray:
     """The components of a strain with a nonzero coefficient on some DOF of ``types``."""
-    hit = np.zeros(strain.components, bool)
-    for block, _, first in strain.placed_blocks():
-        cols = [t - first for t in types if first <= t < first + 3]
-        if cols:
-            hit |= np.any(block[:, :, cols], axis=(1, 2))
-    return np.flatnonzero(hit)
+    group = np.uint8(sum(1 << t for t in types))
+    a, b = strain.type_codes
+    return np.flatnonzero(np.any((a | b) & group, axis=1))
 
 
 def group_coefficients(
-    strains: list[Strain], types: tuple[int, ...], links: np.ndarray
+    strains: list[Strain], types: tuple[int, ...], links: np.ndarray, kernels=None
 ) -> tuple[np.ndarray, list[np.ndarray]]:
     """The rows of ``strains`` on one DOF group's DOFs, at both ends of the given links.
 
     Returns ``coef`` (len(links), R, 2, g), stacking the strains' components that touch
     the group (``coef[:, :, 0]`` on end A, ``coef[:, :, 1]`` on end B), and each
-    strain's (R_s, M or N) weights of those components.
+    strain's (R_s, M or N) weights of those components. ``kernels`` (see
+    :func:`compiled_kernels`) copy the coefficients in parallel.
     """
     touched = [touched_components(s, types) for s in strains]
     coef = np.zeros((links.size, sum(t.size for t in touched), 2, len(types)))
     weights, row = [], 0
     for s, comps in zip(strains, touched, strict=True):
-        rows = slice(row, row + comps.size)
-        for block, side, first in s.placed_blocks():
-            for j, dof in enumerate(types):
-                if first <= dof < first + 3:
-                    coef[:, rows, side, j] = block[comps[:, None], links, dof - first].T
+        for block, side, first, sign in s.placed_blocks():
+            # the column of the block holding each group DOF, or -1
+            cols = np.array([t - first if first <= t < first + 3 else -1 for t in types])
+            if kernels is not None:
+                kernels.take_coefficients(coef, block, comps, links, row, side, cols, sign)
+                continue
+            for j in np.flatnonzero(cols >= 0):
+                taken = block[comps[:, None], links, cols[j]].T
+                coef[:, row : row + comps.size, side, j] = sign * taken
         weights.append(s.weights.reshape(s.components, -1)[comps])
         row += comps.size
     return coef, weights

@@ -335,13 +335,21 @@ def effect_options(scene: Scene, held: Constraints) -> Options:
 
 
 def assemble_subsystems(
-    asm: Assembly, scene: Scene, opts: Options, f: np.ndarray, held: Constraints
+    asm: Assembly,
+    scene: Scene,
+    opts: Options,
+    f: np.ndarray,
+    held: Constraints,
+    compiled: bool | None = None,
 ):
-    """The loaded decoupled groups' free systems (one group of all 6 DOF types if not reducing)."""
+    """The loaded decoupled groups' free systems (one group of all 6 DOF types if not reducing).
+
+    ``compiled`` chooses the assembly engine (:func:`~staticdem.subsystems.build_subsystems`).
+    """
     parts = strains(asm, scene.material, scene.effects, opts)
     groups = dof_groups(parts) if scene.solver.reduce else [tuple(range(6))]
     matrix_free = scene.solver.method == "matrix_free"
-    return build_subsystems(parts, f, held.mask, held.values, groups, matrix_free)
+    return build_subsystems(parts, f, held.mask, held.values, groups, matrix_free, compiled)
 
 
 def solve_subsystems(
@@ -383,6 +391,7 @@ def solve_subsystems(
                 "reason": rep.reason,
                 "strain_rows": system.rows_kept,
                 "strain_rows_total": system.rows_total,
+                "assembly": system.assembly,
                 "setup_seconds": t_iterate - t_setup,
                 "solve_seconds": time.perf_counter() - t_iterate,
             }

@@ -30,12 +30,12 @@ from .assembly import (
     DOF_NAMES,
     block_stiffness,
     cell_block_rows,
+    compiled_kernels,
     group_coefficients,
     link_block_rows,
     stack_rows,
 )
 from .effects import EFFECTS, Strain
-from .effects.base import end_sum
 from .errors import SingularSystemError
 from .material import Material
 
@@ -46,6 +46,16 @@ GROUP_NAMES = {
     (3,): "torsion",
     (0, 1, 2, 3, 4, 5): "all",
 }
+#: How a group's K is formed, as the run report names it.
+ENGINES = {
+    "compiled": "compiled kernels (numba)",
+    "product": "sparse product C^T W C",
+    "matrix_free": "strain operator, K never formed",
+}
+#: Below this many links the automatic choice is the sparse product: loading the
+#: compiled kernels costs about 0.3 s once per process, the product's whole cost near
+#: 30 000 particles (docs/performance.md).
+COMPILED_MIN_LINKS = 100_000
 #: Effects whose every weight is proportional to Kv, which vanishes at nu = 0.
 VOLUMETRIC = ("volumetric", "volumetric_bending")
 
@@ -62,18 +72,29 @@ def group_name(types: tuple[int, ...]) -> str:
     return GROUP_NAMES.get(types, "+".join(DOF_NAMES[t] for t in types))
 
 
-def row_types(strain: Strain, k: int) -> np.ndarray:
-    """(M, 6) bool: the DOF types that component k of each link's rows touches."""
-    types = np.zeros((len(strain.links), 6), bool)
-    for block, _, first in strain.placed_blocks():
-        types[:, first : first + 3] |= block[k] != 0
-    return types
+def _bits(code: int) -> np.ndarray:
+    """(6,) bool: the DOF types of a :attr:`Strain.type_codes` code."""
+    return ((code >> np.arange(6)) & 1).astype(bool)
 
 
-def _members(strain: Strain) -> sp.csr_matrix:
-    """(N, M) 1 where a cell's strain gathers a link's rows with a nonzero weight."""
-    nonzero = strain.gather != 0
-    return end_sum(strain.links, strain.n_particles, nonzero[:, 0], nonzero[:, 1])
+def row_codes(strain: Strain) -> np.ndarray:
+    """(R, M) link rows' or (R, N) cell rows' DOF-type codes (both ends).
+
+    A cell row has every type of the link rows it gathers with a nonzero weight.
+    """
+    rows = strain.type_codes[0] | strain.type_codes[1]
+    if strain.gather is None:
+        return rows
+    r = strain.components
+    # the R components' codes side by side in one uint64 per link: one OR for all
+    packed = np.zeros((rows.shape[1], 8), np.uint8)
+    packed[:, :r] = rows.T
+    packed = packed.view(np.uint64).ravel()
+    cells = np.zeros(strain.n_particles, np.uint64)
+    for end in (0, 1):
+        gathered = strain.gather[:, end] != 0
+        np.bitwise_or.at(cells, strain.links[gathered, end], packed[gathered])
+    return np.ascontiguousarray(cells.view(np.uint8).reshape(-1, 8)[:, :r].T)
 
 
 def dof_groups(strains: list[Strain]) -> list[tuple[int, ...]]:
@@ -81,16 +102,13 @@ def dof_groups(strains: list[Strain]) -> list[tuple[int, ...]]:
 
     Two types are joined when some row has nonzeros on both (a cell row has every
     type of the link rows it gathers); the groups are the connected components of
-    that 6-node graph.
+    that 6-node graph. Rows are compared by their type codes, of which there are at
+    most 64.
     """
     link = np.zeros((6, 6), bool)
     for s in strains:
-        members = None if s.gather is None else _members(s)
-        for k in range(s.components):
-            t = row_types(s, k).astype(np.float32)
-            if members is not None:
-                t = ((members @ t) > 0).astype(np.float32)
-            link |= (t.T @ t) > 0
+        for code in np.flatnonzero(np.bincount(row_codes(s).ravel(), minlength=64)):
+            link |= np.outer(_bits(code), _bits(code))
     n, label = connected_components(sp.csr_matrix(link), directed=False)
     return sorted(tuple(int(t) for t in np.flatnonzero(label == g)) for g in range(n))
 
@@ -106,22 +124,25 @@ class Subsystem:
     rhs: np.ndarray
     rows_kept: int
     rows_total: int
+    assembly: str  # how K was formed: ENGINES
 
 
 def check_stiffness(strains: list[Strain], held_mask: np.ndarray) -> None:
     """Refuse a free DOF that no strain row reaches: it is a mechanism, loaded or not."""
-    links = strains[0].links
-    hit = np.zeros((len(links), 2, 6), bool)  # the DOF types some row touches, per end
-    for s in strains:
-        # a link whose rows no cell gathers reaches nothing
-        gathered = True if s.gather is None else np.any(s.gather != 0, axis=1)[:, None]
-        for block, end, first in s.placed_blocks():
-            hit[:, end, first : first + 3] |= np.any(block, axis=0) & gathered
     n = held_mask.size // 6
-    reached = np.zeros((n, 6), bool)
-    for end, at_end in enumerate((end_sum(links, n, 1.0, 0.0), end_sum(links, n, 0.0, 1.0))):
-        reached |= (at_end @ hit[:, end].astype(float)) > 0
-    loose = np.flatnonzero(~reached.ravel() & ~held_mask)
+    links = strains[0].links
+    codes = np.zeros((2, len(links)), np.uint8)  # the DOF types some row touches, per end
+    for s in strains:
+        touched = np.bitwise_or.reduce(s.type_codes, axis=1)
+        if s.gather is not None:  # a link whose rows no cell gathers reaches nothing
+            touched[:, ~np.any(s.gather != 0, axis=1)] = 0
+        codes |= touched
+    reached = np.zeros(n, np.uint8)
+    for end in (0, 1):
+        np.bitwise_or.at(reached, links[:, end], codes[end])
+    loose = np.flatnonzero(
+        ~((reached[:, None] >> np.arange(6)) & 1).astype(bool).ravel() & ~held_mask
+    )
     if loose.size:
         dof = int(loose[0])
         raise SingularSystemError(
@@ -156,6 +177,55 @@ def group_operator(
     return stack_rows(parts, int(active.sum())), np.concatenate(weights)
 
 
+def group_stiffness(
+    strains: list[Strain], types: tuple[int, ...], active: np.ndarray, kernels=None
+) -> tuple[sp.bsr_matrix, int]:
+    """K of one DOF group over its active particles, and how many strain rows reach them.
+
+    Without ``kernels``, K = C^T W C is one sparse product of :func:`group_operator`'s
+    rows. With them (:func:`~staticdem.assembly.compiled_kernels`) the same sums are
+    written block by block into K's rows in parallel, and C is never formed.
+    """
+    if kernels is None:
+        c, w = group_operator(strains, types, active)
+        return block_stiffness(c, w), int(c.shape[0])
+    ids = np.flatnonzero(active)
+    index = np.full(active.size, -1)
+    index[ids] = np.arange(ids.size)
+    links = strains[0].links
+    kept = np.flatnonzero(active[links[:, 0]] | active[links[:, 1]])
+    sub = np.ascontiguousarray(links[kept])
+    ptr, entry = kernels.star(sub, active.size)
+    link_strains = [s for s in strains if s.gather is None]
+    cell_groups = _same_gather([s for s in strains if s.gather is not None])
+    chunks = kernels.nb.get_num_threads()
+    indptr, indices = kernels.pattern(sub, ptr, entry, index, ids, bool(cell_groups), chunks)
+    g = len(types)
+    data = kernels.zero_blocks(indices.size, g)
+    rows = 0
+    if link_strains:
+        coef, w = group_coefficients(link_strains, types, kept, kernels)
+        w = np.ascontiguousarray(np.concatenate([x[:, kept] for x in w]).T)
+        kernels.add_link_blocks(data, indptr, indices, sub, ptr, entry, index, ids, coef, w, chunks)
+        rows += w.size
+    if cell_groups:
+        # the cells whose rows reach an active particle: the active ones and their neighbours
+        reached = active.copy()
+        reached[sub.ravel()] = True
+    for group in cell_groups:
+        coef, w = group_coefficients(group, types, kept, kernels)
+        gather = np.ascontiguousarray(group[0].gather[kept])
+        diag = kernels.cell_diagonal(ptr, entry, coef, gather)
+        w = np.ascontiguousarray(np.concatenate(w).T)
+        kernels.add_cell_blocks(
+            data, indptr, indices, sub, ptr, entry, index, ids, coef, gather, diag, w, chunks
+        )
+        rows += w.shape[1] * int(reached.sum())
+    k = sp.bsr_matrix((data, indices, indptr), shape=(g * ids.size,) * 2)
+    k.has_sorted_indices = True
+    return k, rows
+
+
 def _same_gather(strains: list[Strain]) -> list[list[Strain]]:
     """Cell strains grouped by their gather (the volume strains share one)."""
     groups: list[list[Strain]] = []
@@ -175,6 +245,7 @@ def build_subsystems(
     held_values: np.ndarray,
     groups: list[tuple[int, ...]],
     matrix_free: bool = False,
+    compiled: bool | None = None,
 ) -> tuple[list[Subsystem], list[str]]:
     """The loaded groups' free systems, and the names of the groups left at zero.
 
@@ -182,7 +253,15 @@ def build_subsystems(
     a free DOF of the group, or a nonzero prescribed one), so fully held regions cost
     nothing. The prescribed values enter the right side as -K_fc u_c. With
     ``matrix_free`` each system's K is a :class:`StrainOperator` instead of a matrix.
+    ``compiled`` picks the compiled kernels (numba, the ``fast`` extra) or the sparse
+    product; None takes the kernels where numba is installed and the assembly has at
+    least :data:`COMPILED_MIN_LINKS` links.
     """
+    if compiled is None:
+        compiled = len(strains[0].links) >= COMPILED_MIN_LINKS and compiled_kernels() is not None
+    kernels = compiled_kernels() if compiled else None
+    if compiled and kernels is None:
+        raise ImportError("compiled assembly needs numba: pip install 'staticdem[fast]'")
     n = f.size // 6
     check_stiffness(strains, held_mask)
     loaded = (f != 0) | (held_mask & (held_values != 0))
@@ -197,19 +276,23 @@ def build_subsystems(
         active = ~held.all(axis=1) | np.any(held & (held_values[cols] != 0), axis=1)
         dofs_active = cols[active].ravel()
         free = ~held_mask[dofs_active]
-        c, w = group_operator(strains, types, active)
         u_held = np.where(free, 0.0, held_values[dofs_active])
         if matrix_free:
-            K = StrainOperator(c, w, free)
+            c, w = group_operator(strains, types, active)
+            K, rows_kept, engine = StrainOperator(c, w, free), int(c.shape[0]), "matrix_free"
             rhs = f[dofs_active[free]] - K.held_load(u_held)
         else:
-            k_active = block_stiffness(c, w)
-            rhs = f[dofs_active[free]] - (k_active @ u_held)[free]
+            k_active, rows_kept = group_stiffness(strains, types, active, kernels)
+            engine = "product" if kernels is None else "compiled"
+            rhs = f[dofs_active[free]]
+            if np.any(u_held):
+                rhs = rhs - (k_active @ u_held)[free]
             # whole particles free: K stays in particle blocks, the layout AMG aggregates
             K = k_active if free.all() else k_active.tocsr()[free][:, free]
-        rows_kept = int(c.shape[0])
         systems.append(
-            Subsystem(group_name(types), types, dofs_active[free], K, rhs, rows_kept, rows_total)
+            Subsystem(
+                group_name(types), types, dofs_active[free], K, rhs, rows_kept, rows_total, engine
+            )
         )
     return systems, idle
 
@@ -264,7 +347,7 @@ def describe(
     for s in systems:
         lines.append(
             f"subsystem {s.name} ({'+'.join(DOF_NAMES[t] for t in s.types)}): {s.dofs.size} free DOFs, "
-            f"{s.rows_kept} of {s.rows_total} strain rows reach them"
+            f"{s.rows_kept} of {s.rows_total} strain rows reach them; K by {ENGINES[s.assembly]}"
         )
     lines += [
         f"subsystem {name}: not solved (no load or prescribed value acts on it; it stays 0)"

@@ -18,7 +18,7 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
 from staticdem import seeds as sd
-from staticdem.assembly import stiffness, strains
+from staticdem.assembly import compiled_kernels, stiffness, strains
 from staticdem.effects import EFFECTS, Options
 from staticdem.errors import SingularSystemError
 from staticdem.geometry import beam, block, plate
@@ -68,9 +68,14 @@ def reference_groups(parts) -> list[tuple[int, ...]]:
     return sorted(tuple(int(t) for t in np.flatnonzero(label == g)) for g in range(n))
 
 
+needs_numba = pytest.mark.skipif(compiled_kernels() is None, reason="numba (the fast extra)")
+ENGINES = [False, pytest.param(True, marks=needs_numba)]
+
+
+@pytest.mark.parametrize("compiled", ENGINES, ids=["product", "compiled"])
 @pytest.mark.parametrize("kind", ["plate", "beam", "block"])
 @pytest.mark.parametrize("nu", [0.0, 0.3])
-def test_group_systems_equal_restricted_full_stiffness(kind, nu):
+def test_group_systems_equal_restricted_full_stiffness(kind, nu, compiled):
     asm = assembly(kind)
     mask, values, clamped = supports(asm)
     material, opts = Material(2.0e7, nu), Options(clamped=clamped)
@@ -79,7 +84,7 @@ def test_group_systems_equal_restricted_full_stiffness(kind, nu):
     assert groups == reference_groups(parts)
     k_full = stiffness(asm, material, ALL, opts).tocsr()
     f = np.random.default_rng(1).normal(size=mask.size)
-    systems, idle = build_subsystems(parts, f, mask, values, groups)
+    systems, idle = build_subsystems(parts, f, mask, values, groups, compiled=compiled)
     assert not idle
     for system in systems:
         free = system.dofs
@@ -114,7 +119,8 @@ def test_matrix_free_group_operator_equals_the_matrix(kind):
         assert np.all(op.K.abs_matvec(abs(x)) >= abs(k.K) @ abs(x) * (1 - 1e-12))
 
 
-def test_fully_held_particles_add_no_rows():
+@pytest.mark.parametrize("compiled", ENGINES, ids=["product", "compiled"])
+def test_fully_held_particles_add_no_rows(compiled):
     """Clamping half a plate leaves out the rows that reach only clamped particles."""
     asm = assembly("plate")
     parts = strains(asm, Material(2.0e7, 0.3), ALL, Options())
@@ -122,10 +128,15 @@ def test_fully_held_particles_add_no_rows():
     f[2::6] = 1.0
     free_all = np.zeros(f.size, bool)
     half = np.repeat(asm.positions[:, 0] < 3.0, 6)
-    (whole,), _ = build_subsystems(parts, f, free_all, np.zeros(f.size), [(2, 3, 4)])
-    (part,), _ = build_subsystems(parts, f, half, np.zeros(f.size), [(2, 3, 4)])
+    (whole,), _ = build_subsystems(
+        parts, f, free_all, np.zeros(f.size), [(2, 3, 4)], compiled=compiled
+    )
+    (part,), _ = build_subsystems(parts, f, half, np.zeros(f.size), [(2, 3, 4)], compiled=compiled)
     assert part.rows_kept < 0.7 * whole.rows_kept
     assert part.rows_total == whole.rows_total
+    # the count of rows reaching the active particles is the rows of the product's C
+    (product,), _ = build_subsystems(parts, f, half, np.zeros(f.size), [(2, 3, 4)], compiled=False)
+    assert part.rows_kept == product.rows_kept
 
 
 def test_a_dof_no_row_reaches_is_refused():
@@ -136,3 +147,44 @@ def test_a_dof_no_row_reaches_is_refused():
         check_stiffness(parts, mask)
     mask[3::6] = mask[4::6] = mask[5::6] = True
     check_stiffness(parts, mask)
+
+
+@needs_numba
+@pytest.mark.parametrize("kind", ["plate", "block"])
+@pytest.mark.parametrize("effects", [("normal", "shear", "bending"), ("volumetric",)])
+def test_engines_agree_on_link_only_and_cell_only_effects(kind, effects):
+    """The one-ring pattern (link effects alone) and the cell rows alone, on both engines."""
+    asm = assembly(kind)
+    mask, values, clamped = supports(asm, seed=7)
+    parts = strains(asm, Material(2.0e7, 0.3), effects, Options(clamped=clamped))
+    f = np.random.default_rng(4).normal(size=mask.size)
+    groups = dof_groups(parts)
+    reached = np.zeros(mask.size, bool)  # hold what these effects leave loose (a mechanism)
+    for s in parts:
+        reached[s.operator.indices] = True
+    held = mask | ~reached
+    product, _ = build_subsystems(parts, f, held, values, groups, compiled=False)
+    compiled, _ = build_subsystems(parts, f, held, values, groups, compiled=True)
+    for a, b in zip(product, compiled, strict=True):
+        assert (a.assembly, b.assembly) == ("product", "compiled")
+        if not a.dofs.size:  # a group whose DOFs are all held
+            continue
+        scale = abs(a.K).max()
+        assert abs(a.K - b.K).max() <= 1e-13 * scale
+        assert a.rows_kept == b.rows_kept
+        np.testing.assert_allclose(b.rhs, a.rhs, rtol=0, atol=1e-12 * abs(a.rhs).max())
+
+
+def test_without_numba_the_product_assembles_and_compiled_is_refused(monkeypatch):
+    import staticdem.subsystems as subsystems
+
+    monkeypatch.setattr(subsystems, "compiled_kernels", lambda: None)
+    asm = assembly("plate")
+    parts = strains(asm, Material(2.0e7, 0.3), ALL, Options())
+    f = np.zeros(6 * asm.n_particles)
+    f[2::6] = 1.0
+    held = np.repeat(asm.positions[:, 0] < 1.0, 6)
+    (system,), _ = build_subsystems(parts, f, held, np.zeros(f.size), [(2, 3, 4)])
+    assert system.assembly == "product"
+    with pytest.raises(ImportError, match=r"staticdem\[fast\]"):
+        build_subsystems(parts, f, held, np.zeros(f.size), [(2, 3, 4)], compiled=True)

@@ -42,6 +42,9 @@ class Strain:
     weights : (R M,) for link rows or (R N,) for cell rows, component-major.
     gather : None for a link effect; else (M, 2), the weight of link l's rows in the
         strain of particle A and of particle B.
+    mirrored : (for u, for theta) True where end B's coefficients are minus end A's,
+        as in a strain of the relative motion q_B - q_A. Its B block is then None and
+        not stored: at a million links that saves a third of the coefficients' memory.
     """
 
     name: str
@@ -50,11 +53,22 @@ class Strain:
     blocks: tuple[np.ndarray | None, ...]
     weights: np.ndarray
     gather: np.ndarray | None = None
+    mirrored: tuple[bool, bool] = (False, False)
 
-    def placed_blocks(self) -> list[tuple[np.ndarray, int, int]]:
-        """(coefficients (R, M, 3), link end 0 or 1, first DOF type) of each given block."""
+    def placed_blocks(self) -> list[tuple[np.ndarray, int, int, float]]:
+        """(coefficients (R, M, 3), link end 0 or 1, first DOF type, sign) of each block."""
+        ua, ta, ub, tb = self.blocks
+        if self.mirrored[0]:
+            ub = ua
+        if self.mirrored[1]:
+            tb = ta
+        signs = (1.0, 1.0, -1.0 if self.mirrored[0] else 1.0, -1.0 if self.mirrored[1] else 1.0)
         places = ((0, 0), (0, 3), (1, 0), (1, 3))  # u_A, theta_A, u_B, theta_B
-        return [(b, e, f) for b, (e, f) in zip(self.blocks, places, strict=True) if b is not None]
+        return [
+            (b, e, f, sign)
+            for b, (e, f), sign in zip((ua, ta, ub, tb), places, signs, strict=True)
+            if b is not None
+        ]
 
     @property
     def components(self) -> int:
@@ -62,14 +76,24 @@ class Strain:
         return next(b.shape[0] for b in self.blocks if b is not None)
 
     @cached_property
+    def type_codes(self) -> np.ndarray:
+        """(2, R, M) uint8: bit t set where component r of link l's rows has a nonzero
+        coefficient on DOF type t (0-5) of end e (A = 0, B = 1)."""
+        codes = np.zeros((2, self.components, len(self.links)), np.uint8)
+        for block, end, first, _ in self.placed_blocks():
+            for k in range(3):
+                codes[end] |= (block[..., k] != 0).view(np.uint8) << (first + k)
+        return codes
+
+    @cached_property
     def operator(self) -> sp.csr_matrix:
         """C, (R M or R N) x 6 N, without stored zeros."""
-        rows = [
-            link_rows(
-                self.links, self.n_particles, *(b if b is None else b[k] for b in self.blocks)
-            )
-            for k in range(self.components)
-        ]
+        rows = []
+        for k in range(self.components):
+            by_place = [None] * 4  # u_A, theta_A, u_B, theta_B
+            for block, end, first, sign in self.placed_blocks():
+                by_place[2 * end + first // 3] = sign * block[k]
+            rows.append(link_rows(self.links, self.n_particles, *by_place))
         if self.gather is not None:
             gather = end_sum(self.links, self.n_particles, self.gather[:, 0], self.gather[:, 1])
             rows = [gather @ r for r in rows]
@@ -83,22 +107,46 @@ class Strain:
         return (c.T @ sp.diags(self.weights) @ c).tocsr()
 
 
-def link_strain(name: str, asm: Assembly, blocks, weights) -> Strain:
-    """A link effect from per-component lists of (M, 3) coefficients (or None)."""
-    return Strain(name, asm.links, asm.n_particles, _stack(blocks), np.concatenate(weights))
+def link_strain(name: str, asm: Assembly, blocks, weights, mirrored=(False, False)) -> Strain:
+    """A link effect from (R, M, 3) coefficients (or None) and R weight arrays of M."""
+    return Strain(
+        name, asm.links, asm.n_particles, _float(blocks), np.concatenate(weights), None, mirrored
+    )
 
 
-def cell_strain(name: str, asm: Assembly, blocks, volumes: np.ndarray, weights) -> Strain:
+def cell_strain(
+    name: str, asm: Assembly, blocks, volumes: np.ndarray, weights, mirrored=(False, False)
+) -> Strain:
     """A cell effect: eps_A = (1 / V_A) sum over A's links of 1/2 S (link rows)."""
     half = 0.5 * asm.areas
     a, b = asm.links[:, 0], asm.links[:, 1]
     gather = np.stack([half / volumes[a], half / volumes[b]], axis=1)
-    return Strain(name, asm.links, asm.n_particles, _stack(blocks), np.concatenate(weights), gather)
+    return Strain(
+        name, asm.links, asm.n_particles, _float(blocks), np.concatenate(weights), gather, mirrored
+    )
 
 
-def _stack(blocks) -> tuple[np.ndarray | None, ...]:
-    """Four per-component lists of (M, 3) arrays (or None) into (R, M, 3) arrays."""
-    return tuple(None if b is None else np.stack([np.asarray(x, float) for x in b]) for b in blocks)
+def _float(blocks) -> tuple[np.ndarray | None, ...]:
+    return tuple(None if b is None else np.asarray(b, float) for b in blocks)
+
+
+# Coefficient arrays are (R, M, 3) views of component-major (R, 3, M) storage: numpy's
+# inner loops then run over the M links instead of over 3 components, which measured
+# 3-4x faster at a million links.
+
+
+def link_vectors(*vectors: np.ndarray) -> np.ndarray:
+    """(R, M, 3) coefficients from R per-link vectors (M, 3), stored component-major."""
+    return np.stack([v.T for v in vectors]).transpose(0, 2, 1)
+
+
+def cross(r: np.ndarray, e: np.ndarray) -> np.ndarray:
+    """r x e for r (M, 3) and e (R, M, 3): (R, M, 3), stored component-major."""
+    rt, et = r.T, e.transpose(0, 2, 1)
+    out = np.empty((e.shape[0], 3, e.shape[1]))
+    for i, j, k in ((0, 1, 2), (1, 2, 0), (2, 0, 1)):
+        np.subtract(rt[j] * et[:, k], rt[k] * et[:, j], out=out[:, i])
+    return out.transpose(0, 2, 1)
 
 
 @dataclass(frozen=True)

@@ -14,7 +14,7 @@ import numpy as np
 from ..errors import SceneError
 from ..geometry import Assembly
 from ..material import Material
-from .base import TORSION_CHOICES, Options, Strain, link_strain, rotate
+from .base import TORSION_CHOICES, Options, Strain, link_strain, link_vectors, rotate
 
 NAME = "bending"
 
@@ -40,10 +40,10 @@ def _moments(asm: Assembly, options: Options) -> tuple[np.ndarray, np.ndarray, n
 
 def strain(asm: Assembly, material: Material, options: Options) -> Strain:
     """Three rows per link, dtheta . (n, s, t), weights Ks (J, I^t, I^s) / D_eq."""
-    axes = (asm.normals, asm.axis_s, asm.axis_t)
+    minus_axes = np.negative(link_vectors(asm.normals, asm.axis_s, asm.axis_t))
     k = material.Ks / asm.distances
     weights = [k * m for m in _moments(asm, options)]
-    return link_strain(NAME, asm, (None, [-e for e in axes], None, list(axes)), weights)
+    return link_strain(NAME, asm, (None, minus_axes, None, None), weights, mirrored=(False, True))
 
 
 def energy(

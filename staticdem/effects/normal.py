@@ -17,10 +17,9 @@ NAME = "normal"
 
 def strain(asm: Assembly, material: Material, options: Options) -> Strain:
     """Rows (u_B - u_A) . n, weights Ks S / D_eq."""
-    n = asm.normals
-    return link_strain(
-        NAME, asm, ([-n], None, [n], None), [material.Ks * asm.areas / asm.distances]
-    )
+    n = asm.normals[None]
+    weights = [material.Ks * asm.areas / asm.distances]
+    return link_strain(NAME, asm, (-n, None, None, None), weights, mirrored=(True, False))
 
 
 def energy(

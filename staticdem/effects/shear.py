@@ -13,7 +13,16 @@ import numpy as np
 
 from ..geometry import Assembly
 from ..material import Material
-from .base import Options, Strain, lever_point, link_strain, rotate, shear_reduction
+from .base import (
+    Options,
+    Strain,
+    cross,
+    lever_point,
+    link_strain,
+    link_vectors,
+    rotate,
+    shear_reduction,
+)
 
 NAME = "shear"
 
@@ -22,7 +31,7 @@ def stiffness_factors(asm: Assembly, options: Options) -> np.ndarray:
     """(M, 2) factor Ks*/Ks of the shear along s and t (eq. 49 where D_eq/h >= 2.5)."""
     if not options.locking_reduction:
         return np.ones((asm.n_links, 2))
-    return shear_reduction(asm.distances[:, None] / asm.shear_thickness)
+    return shear_reduction((asm.distances / asm.shear_thickness.T).T)
 
 
 def strain(asm: Assembly, material: Material, options: Options) -> Strain:
@@ -30,16 +39,14 @@ def strain(asm: Assembly, material: Material, options: Options) -> Strain:
     p = lever_point(asm, options)
     ra = p - asm.positions[asm.links[:, 0]]
     rb = p - asm.positions[asm.links[:, 1]]
-    axes = (asm.axis_s, asm.axis_t)
-    blocks = (
-        [-e for e in axes],
-        [-np.cross(ra, e) for e in axes],
-        list(axes),
-        [np.cross(rb, e) for e in axes],
-    )
+    axes = link_vectors(asm.axis_s, asm.axis_t)
+    turn_a = cross(ra, axes)
+    # negated in place: these are among the largest arrays of an assembly
+    blocks = (np.negative(axes), np.negative(turn_a, out=turn_a), None, cross(rb, axes))
     k = material.Ks * asm.areas / asm.distances
     factor = stiffness_factors(asm, options)
-    return link_strain(NAME, asm, blocks, [k * factor[:, 0], k * factor[:, 1]])
+    weights = [k * factor[:, 0], k * factor[:, 1]]
+    return link_strain(NAME, asm, blocks, weights, mirrored=(True, False))
 
 
 def energy(

@@ -19,10 +19,11 @@ NAME = "volumetric"
 
 def strain(asm: Assembly, material: Material, options: Options) -> Strain:
     """One row per particle: eps^v_A, weight Kv V^theta_A."""
-    n = asm.normals
+    n = asm.normals[None]
     vtheta = rotation_volumes(asm, material, options)
     # D^n = -(u_B - u_A) . n
-    return cell_strain(NAME, asm, ([n], None, [-n], None), vtheta, [material.Kv * vtheta])
+    weights = [material.Kv * vtheta]
+    return cell_strain(NAME, asm, (n, None, None, None), vtheta, weights, mirrored=(True, False))
 
 
 def energy(

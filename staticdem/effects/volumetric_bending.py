@@ -24,10 +24,14 @@ def strain(asm: Assembly, material: Material, options: Options) -> Strain:
     dt = np.sqrt(asm.inertia_t / asm.areas)  # eq. 26
     s, t = asm.axis_s, asm.axis_t
     vtheta = rotation_volumes(asm, material, options)
-    # d u_k / d dtheta, k = x, y, z
-    g = [ds[:, None] * s[:, [k]] * t - dt[:, None] * t[:, [k]] * s for k in range(3)]
+    # d u_k / d theta_A = -d u_k / d dtheta, k = x, y, z: (3, M, 3), component-major
+    st, tt = s.T, t.T
+    minus_g = (dt * tt)[:, None] * st[None] - (ds * st)[:, None] * tt[None]
+    minus_g = minus_g.transpose(0, 2, 1)
     weights = [material.Kv * vtheta] * 3
-    return cell_strain(NAME, asm, (None, [-x for x in g], None, g), vtheta, weights)
+    return cell_strain(
+        NAME, asm, (None, minus_g, None, None), vtheta, weights, mirrored=(False, True)
+    )
 
 
 def energy(
