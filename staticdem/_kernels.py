@@ -9,7 +9,9 @@ and run in parallel over the cores with no two threads writing one block.
 Conventions: ``links`` (M, 2) are the links with an active end; ``index`` (N,) numbers
 the active particles (-1 elsewhere) and ``active`` (n,) lists them; a particle's star
 (``ptr``, ``entry``) lists its links as ``2 l + e``, e its end of link l. Coefficients
-are (M, R, 2, g): component r of link l's rows on the g group DOFs of end e.
+are (M, R, 2, g): component r of link l's rows on the g group DOFs of end e. Weights
+(R, M_all or N) and gathers (M_all, 2) are the effects' own arrays, read at ``kept``
+(each link's index among all of them), not copied.
 """
 
 from __future__ import annotations
@@ -103,12 +105,10 @@ def pattern(links, ptr, entry, index, active, two_rings, chunks):
 
 
 @nb.njit(parallel=True, cache=True)
-def zero_blocks(n_blocks, g):
-    """(n_blocks, g, g) zeros, first touched by all threads (page faults in parallel)."""
-    data = np.empty((n_blocks, g, g))
-    for i in nb.prange(n_blocks):
+def zero(data):
+    """data[:] = 0 by all threads, so that fresh memory is first touched in parallel."""
+    for i in nb.prange(data.shape[0]):
         data[i] = 0.0
-    return data
 
 
 @nb.njit(cache=True)
@@ -139,8 +139,10 @@ def _add_outer(block, scale, weights, left, right):
 
 
 @nb.njit(parallel=True, cache=True)
-def add_link_blocks(data, indptr, indices, links, ptr, entry, index, active, coef, weights, chunks):
-    """K += the link rows' C^T W C; ``weights`` (M, R)."""
+def add_link_blocks(
+    data, indptr, indices, links, ptr, entry, index, active, coef, weights, kept, chunks
+):
+    """K += the link rows' C^T W C."""
     bounds = _chunk_bounds(active.size, chunks)
     for c in nb.prange(chunks):
         slot = np.empty(active.size, np.int64)
@@ -150,41 +152,43 @@ def add_link_blocks(data, indptr, indices, links, ptr, entry, index, active, coe
             for k in range(ptr[p], ptr[p + 1]):
                 lk, e = entry[k] >> 1, entry[k] & 1
                 mine = coef[lk, :, e]
-                _add_outer(data[slot[i]], 1.0, weights[lk], mine, mine)
+                w = weights[:, kept[lk]]
+                _add_outer(data[slot[i]], 1.0, w, mine, mine)
                 q = index[links[lk, 1 - e]]
                 if q >= 0:
-                    _add_outer(data[slot[q]], 1.0, weights[lk], mine, coef[lk, :, 1 - e])
+                    _add_outer(data[slot[q]], 1.0, w, mine, coef[lk, :, 1 - e])
 
 
 @nb.njit(parallel=True, cache=True)
-def cell_diagonal(ptr, entry, coef, gather):
+def cell_diagonal(ptr, entry, coef, gather, kept):
     """Each cell row's block on its own particle: sum over its links of gather coef."""
     n = ptr.size - 1
     diag = np.zeros((n, coef.shape[1], coef.shape[3]))
     for p in nb.prange(n):
         for k in range(ptr[p], ptr[p + 1]):
             lk, e = entry[k] >> 1, entry[k] & 1
-            diag[p] += gather[lk, e] * coef[lk, :, e]
+            diag[p] += gather[kept[lk], e] * coef[lk, :, e]
     return diag
 
 
 @nb.njit(cache=True)
-def _add_cell(data, slot, links, ptr, entry, index, coef, gather, diag, w, c, scale, left):
+def _add_cell(data, slot, links, ptr, entry, index, coef, gather, kept, diag, w, c, scale, left):
     """Row block of K += cell c's rows: scale left^T w_c (c's row block on each active column)."""
+    wc = w[:, c]
     if index[c] >= 0:
-        _add_outer(data[slot[index[c]]], scale, w[c], left, diag[c])
+        _add_outer(data[slot[index[c]]], scale, wc, left, diag[c])
     for k in range(ptr[c], ptr[c + 1]):
         lk, e = entry[k] >> 1, entry[k] & 1
         q = index[links[lk, 1 - e]]
         if q >= 0:
-            _add_outer(data[slot[q]], scale * gather[lk, e], w[c], left, coef[lk, :, 1 - e])
+            _add_outer(data[slot[q]], scale * gather[kept[lk], e], wc, left, coef[lk, :, 1 - e])
 
 
 @nb.njit(parallel=True, cache=True)
 def add_cell_blocks(
-    data, indptr, indices, links, ptr, entry, index, active, coef, gather, diag, w, chunks
+    data, indptr, indices, links, ptr, entry, index, active, coef, gather, kept, diag, w, chunks
 ):
-    """K += the cell rows' C^T W C (eqs. 13 and 37); ``w`` (N, R).
+    """K += the cell rows' C^T W C (eqs. 13 and 37); ``w`` (R, N).
 
     Row p meets the rows of its own cell and of each neighbour's cell; each of those
     rows has a block on its cell's particle and on each of that cell's neighbours.
@@ -195,10 +199,13 @@ def add_cell_blocks(
         for i in range(bounds[ch], bounds[ch + 1]):
             _mark_row(slot, indptr, indices, i)
             p = active[i]
-            _add_cell(data, slot, links, ptr, entry, index, coef, gather, diag, w, p, 1.0, diag[p])
+            _add_cell(
+                data, slot, links, ptr, entry, index, coef, gather, kept, diag, w,
+                p, 1.0, diag[p],
+            )  # fmt: skip
             for k in range(ptr[p], ptr[p + 1]):
                 lk, e = entry[k] >> 1, entry[k] & 1
                 _add_cell(
-                    data, slot, links, ptr, entry, index, coef, gather, diag, w,
-                    links[lk, 1 - e], gather[lk, 1 - e], coef[lk, :, e],
+                    data, slot, links, ptr, entry, index, coef, gather, kept, diag, w,
+                    links[lk, 1 - e], gather[kept[lk], 1 - e], coef[lk, :, e],
                 )  # fmt: skip

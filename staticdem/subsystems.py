@@ -201,26 +201,31 @@ def group_stiffness(
     chunks = kernels.nb.get_num_threads()
     indptr, indices = kernels.pattern(sub, ptr, entry, index, ids, bool(cell_groups), chunks)
     g = len(types)
-    data = kernels.zero_blocks(indices.size, g)
+    # numpy's allocation, not numba's: numpy advises transparent huge pages. For K's
+    # 0.9 GB at a million particles: 0.08-0.16 s against 0.2-0.3 s, once warm
+    data = np.empty((indices.size, g, g))
+    kernels.zero(data)
     rows = 0
     if link_strains:
         coef, w = group_coefficients(link_strains, types, kept, kernels)
-        w = np.ascontiguousarray(np.concatenate([x[:, kept] for x in w]).T)
-        kernels.add_link_blocks(data, indptr, indices, sub, ptr, entry, index, ids, coef, w, chunks)
-        rows += w.size
+        w = np.concatenate(w)
+        kernels.add_link_blocks(
+            data, indptr, indices, sub, ptr, entry, index, ids, coef, w, kept, chunks
+        )
+        rows += w.shape[0] * kept.size
     if cell_groups:
         # the cells whose rows reach an active particle: the active ones and their neighbours
         reached = active.copy()
         reached[sub.ravel()] = True
     for group in cell_groups:
         coef, w = group_coefficients(group, types, kept, kernels)
-        gather = np.ascontiguousarray(group[0].gather[kept])
-        diag = kernels.cell_diagonal(ptr, entry, coef, gather)
-        w = np.ascontiguousarray(np.concatenate(w).T)
+        gather = group[0].gather
+        diag = kernels.cell_diagonal(ptr, entry, coef, gather, kept)
+        w = np.concatenate(w)
         kernels.add_cell_blocks(
-            data, indptr, indices, sub, ptr, entry, index, ids, coef, gather, diag, w, chunks
+            data, indptr, indices, sub, ptr, entry, index, ids, coef, gather, kept, diag, w, chunks
         )
-        rows += w.shape[1] * int(reached.sum())
+        rows += w.shape[0] * int(reached.sum())
     k = sp.bsr_matrix((data, indices, indptr), shape=(g * ids.size,) * 2)
     k.has_sorted_indices = True
     return k, rows

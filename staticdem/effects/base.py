@@ -42,9 +42,10 @@ class Strain:
     weights : (R M,) for link rows or (R N,) for cell rows, component-major.
     gather : None for a link effect; else (M, 2), the weight of link l's rows in the
         strain of particle A and of particle B.
-    mirrored : (for u, for theta) True where end B's coefficients are minus end A's,
-        as in a strain of the relative motion q_B - q_A. Its B block is then None and
-        not stored: at a million links that saves a third of the coefficients' memory.
+    b_sign : (for u, for theta) 0 where end B's coefficients are stored; -1 or +1
+        where they are minus or plus end A's, and the B block is None. A strain of the
+        relative motion q_B - q_A has -1; the shear's rotations about the midpoint of
+        AB have +1. At a million links this saves 40 % of the coefficients' memory.
     """
 
     name: str
@@ -53,16 +54,14 @@ class Strain:
     blocks: tuple[np.ndarray | None, ...]
     weights: np.ndarray
     gather: np.ndarray | None = None
-    mirrored: tuple[bool, bool] = (False, False)
+    b_sign: tuple[int, int] = (0, 0)
 
     def placed_blocks(self) -> list[tuple[np.ndarray, int, int, float]]:
         """(coefficients (R, M, 3), link end 0 or 1, first DOF type, sign) of each block."""
         ua, ta, ub, tb = self.blocks
-        if self.mirrored[0]:
-            ub = ua
-        if self.mirrored[1]:
-            tb = ta
-        signs = (1.0, 1.0, -1.0 if self.mirrored[0] else 1.0, -1.0 if self.mirrored[1] else 1.0)
+        su, st = self.b_sign
+        ub, tb = (ua if su else ub), (ta if st else tb)
+        signs = (1.0, 1.0, float(su or 1), float(st or 1))
         places = ((0, 0), (0, 3), (1, 0), (1, 3))  # u_A, theta_A, u_B, theta_B
         return [
             (b, e, f, sign)
@@ -107,22 +106,22 @@ class Strain:
         return (c.T @ sp.diags(self.weights) @ c).tocsr()
 
 
-def link_strain(name: str, asm: Assembly, blocks, weights, mirrored=(False, False)) -> Strain:
+def link_strain(name: str, asm: Assembly, blocks, weights, b_sign=(0, 0)) -> Strain:
     """A link effect from (R, M, 3) coefficients (or None) and R weight arrays of M."""
     return Strain(
-        name, asm.links, asm.n_particles, _float(blocks), np.concatenate(weights), None, mirrored
+        name, asm.links, asm.n_particles, _float(blocks), np.concatenate(weights), None, b_sign
     )
 
 
 def cell_strain(
-    name: str, asm: Assembly, blocks, volumes: np.ndarray, weights, mirrored=(False, False)
+    name: str, asm: Assembly, blocks, volumes: np.ndarray, weights, b_sign=(0, 0)
 ) -> Strain:
     """A cell effect: eps_A = (1 / V_A) sum over A's links of 1/2 S (link rows)."""
     half = 0.5 * asm.areas
     a, b = asm.links[:, 0], asm.links[:, 1]
     gather = np.stack([half / volumes[a], half / volumes[b]], axis=1)
     return Strain(
-        name, asm.links, asm.n_particles, _float(blocks), np.concatenate(weights), gather, mirrored
+        name, asm.links, asm.n_particles, _float(blocks), np.concatenate(weights), gather, b_sign
     )
 
 

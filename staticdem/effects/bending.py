@@ -43,7 +43,7 @@ def strain(asm: Assembly, material: Material, options: Options) -> Strain:
     minus_axes = np.negative(link_vectors(asm.normals, asm.axis_s, asm.axis_t))
     k = material.Ks / asm.distances
     weights = [k * m for m in _moments(asm, options)]
-    return link_strain(NAME, asm, (None, minus_axes, None, None), weights, mirrored=(False, True))
+    return link_strain(NAME, asm, (None, minus_axes, None, None), weights, b_sign=(0, -1))
 
 
 def energy(

@@ -19,7 +19,7 @@ def strain(asm: Assembly, material: Material, options: Options) -> Strain:
     """Rows (u_B - u_A) . n, weights Ks S / D_eq."""
     n = asm.normals[None]
     weights = [material.Ks * asm.areas / asm.distances]
-    return link_strain(NAME, asm, (-n, None, None, None), weights, mirrored=(True, False))
+    return link_strain(NAME, asm, (-n, None, None, None), weights, b_sign=(-1, 0))
 
 
 def energy(

@@ -35,18 +35,23 @@ def stiffness_factors(asm: Assembly, options: Options) -> np.ndarray:
 
 
 def strain(asm: Assembly, material: Material, options: Options) -> Strain:
-    """Two rows per link (delta . s, delta . t), weights Ks* S / D_eq."""
+    """Two rows per link (delta . s, delta . t), weights Ks* S / D_eq.
+
+    About the midpoint of AB, P - B = -(P - A): both rotations enter with the same
+    coefficient -(P - A) x e, stored once.
+    """
     p = lever_point(asm, options)
-    ra = p - asm.positions[asm.links[:, 0]]
-    rb = p - asm.positions[asm.links[:, 1]]
+    midpoint = options.lever == "midpoint"
     axes = link_vectors(asm.axis_s, asm.axis_t)
-    turn_a = cross(ra, axes)
+    turn_a = cross(p - asm.positions[asm.links[:, 0]], axes)
     # negated in place: these are among the largest arrays of an assembly
-    blocks = (np.negative(axes), np.negative(turn_a, out=turn_a), None, cross(rb, axes))
+    np.negative(turn_a, out=turn_a)
+    turn_b = None if midpoint else cross(p - asm.positions[asm.links[:, 1]], axes)
+    blocks = (np.negative(axes), turn_a, None, turn_b)
     k = material.Ks * asm.areas / asm.distances
     factor = stiffness_factors(asm, options)
     weights = [k * factor[:, 0], k * factor[:, 1]]
-    return link_strain(NAME, asm, blocks, weights, mirrored=(True, False))
+    return link_strain(NAME, asm, blocks, weights, b_sign=(-1, 1 if midpoint else 0))
 
 
 def energy(

@@ -23,7 +23,7 @@ def strain(asm: Assembly, material: Material, options: Options) -> Strain:
     vtheta = rotation_volumes(asm, material, options)
     # D^n = -(u_B - u_A) . n
     weights = [material.Kv * vtheta]
-    return cell_strain(NAME, asm, (n, None, None, None), vtheta, weights, mirrored=(True, False))
+    return cell_strain(NAME, asm, (n, None, None, None), vtheta, weights, b_sign=(-1, 0))
 
 
 def energy(

@@ -29,9 +29,7 @@ def strain(asm: Assembly, material: Material, options: Options) -> Strain:
     minus_g = (dt * tt)[:, None] * st[None] - (ds * st)[:, None] * tt[None]
     minus_g = minus_g.transpose(0, 2, 1)
     weights = [material.Kv * vtheta] * 3
-    return cell_strain(
-        NAME, asm, (None, minus_g, None, None), vtheta, weights, mirrored=(False, True)
-    )
+    return cell_strain(NAME, asm, (None, minus_g, None, None), vtheta, weights, b_sign=(0, -1))
 
 
 def energy(
