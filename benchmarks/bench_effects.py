@@ -130,7 +130,7 @@ def main() -> None:
             "n_particles": asm.n_particles,
             "n_links": asm.n_links,
             "repeats": REPEATS,
-            "threads": kernels.nb.get_num_threads(),
+            "threads": kernels.threads(),
             "kernel_load_seconds": load,
             "target_links_per_second": TARGET,
             "cases": rows,

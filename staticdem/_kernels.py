@@ -20,6 +20,11 @@ import numba as nb
 import numpy as np
 
 
+def threads() -> int:
+    """The threads the parallel kernels run on (numba's, one per core by default)."""
+    return nb.get_num_threads()
+
+
 @nb.njit(cache=True)
 def star(links: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
     """Each particle's links, by a counting sort of the link ends."""

@@ -189,17 +189,24 @@ def group_stiffness(
     if kernels is None:
         c, w = group_operator(strains, types, active)
         return block_stiffness(c, w), int(c.shape[0])
+    return _compiled_stiffness(kernels, strains, types, active)
+
+
+def _compiled_stiffness(
+    kernels, strains: list[Strain], types: tuple[int, ...], active: np.ndarray
+) -> tuple[sp.bsr_matrix, int]:
+    """:func:`group_stiffness` by the compiled kernels (:mod:`staticdem._kernels`)."""
     ids = np.flatnonzero(active)
     index = np.full(active.size, -1)
     index[ids] = np.arange(ids.size)
     links = strains[0].links
     kept = np.flatnonzero(active[links[:, 0]] | active[links[:, 1]])
-    sub = np.ascontiguousarray(links[kept])
-    ptr, entry = kernels.star(sub, active.size)
+    kept_links = np.ascontiguousarray(links[kept])
+    ptr, entry = kernels.star(kept_links, active.size)
     link_strains = [s for s in strains if s.gather is None]
     cell_groups = _same_gather([s for s in strains if s.gather is not None])
-    chunks = kernels.nb.get_num_threads()
-    indptr, indices = kernels.pattern(sub, ptr, entry, index, ids, bool(cell_groups), chunks)
+    chunks = kernels.threads()
+    indptr, indices = kernels.pattern(kept_links, ptr, entry, index, ids, bool(cell_groups), chunks)
     g = len(types)
     # numpy's allocation, not numba's: numpy advises transparent huge pages. For K's
     # 0.9 GB at a million particles: 0.08-0.16 s against 0.2-0.3 s, once warm
@@ -210,20 +217,33 @@ def group_stiffness(
         coef, w = group_coefficients(link_strains, types, kept, kernels)
         w = np.concatenate(w)
         kernels.add_link_blocks(
-            data, indptr, indices, sub, ptr, entry, index, ids, coef, w, kept, chunks
+            data, indptr, indices, kept_links, ptr, entry, index, ids, coef, w, kept, chunks
         )
         rows += w.shape[0] * kept.size
     if cell_groups:
         # the cells whose rows reach an active particle: the active ones and their neighbours
         reached = active.copy()
-        reached[sub.ravel()] = True
+        reached[kept_links.ravel()] = True
     for group in cell_groups:
         coef, w = group_coefficients(group, types, kept, kernels)
         gather = group[0].gather
         diag = kernels.cell_diagonal(ptr, entry, coef, gather, kept)
         w = np.concatenate(w)
         kernels.add_cell_blocks(
-            data, indptr, indices, sub, ptr, entry, index, ids, coef, gather, kept, diag, w, chunks
+            data,
+            indptr,
+            indices,
+            kept_links,
+            ptr,
+            entry,
+            index,
+            ids,
+            coef,
+            gather,
+            kept,
+            diag,
+            w,
+            chunks,
         )
         rows += w.shape[0] * int(reached.sum())
     k = sp.bsr_matrix((data, indices, indptr), shape=(g * ids.size,) * 2)
