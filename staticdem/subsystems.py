@@ -53,9 +53,10 @@ ENGINES = {
     "matrix_free": "strain operator, K never formed",
 }
 #: Below this many links the automatic choice is the sparse product: loading the
-#: compiled kernels costs about 0.3 s once per process, the product's whole cost near
-#: 30 000 particles (docs/performance.md).
-COMPILED_MIN_LINKS = 100_000
+#: compiled kernels costs 0.3-0.5 s once per process, which is more than they save on
+#: a small assembly. In fresh processes the two engines tied between 50 000 and
+#: 100 000 plate particles (150 000 to 300 000 links; docs/performance.md).
+COMPILED_MIN_LINKS = 200_000
 #: Effects whose every weight is proportional to Kv, which vanishes at nu = 0.
 VOLUMETRIC = ("volumetric", "volumetric_bending")
 
