@@ -28,8 +28,7 @@ def strains(
     """The linearised strain operator of each named effect.
 
     The effects are built in threads: their numpy arithmetic releases the GIL, and at
-    a million links two threads build them 1.7x faster than one
-    (benchmarks/bench_effects.py).
+    3M links two threads built all five in 0.95 s against 1.75-1.83 s in one (warm).
     """
     names = list(effects)
     for name in names:

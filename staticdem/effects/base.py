@@ -129,9 +129,9 @@ def _float(blocks) -> tuple[np.ndarray | None, ...]:
     return tuple(None if b is None else np.asarray(b, float) for b in blocks)
 
 
-# Coefficient arrays are (R, M, 3) views of component-major (R, 3, M) storage: numpy's
-# inner loops then run over the M links instead of over 3 components, which measured
-# 3-4x faster at a million links.
+# The shear's and bending's coefficient arrays are (R, M, 3) views of component-major
+# (R, 3, M) storage: the cross products of the shear then run along the M links, 0.16 s
+# against 0.22 s at 3M links (the consumers take either layout).
 
 
 def link_vectors(*vectors: np.ndarray) -> np.ndarray:
@@ -140,7 +140,7 @@ def link_vectors(*vectors: np.ndarray) -> np.ndarray:
 
 
 def cross(r: np.ndarray, e: np.ndarray) -> np.ndarray:
-    """r x e for r (M, 3) and e (R, M, 3): (R, M, 3), stored component-major."""
+    """r x e for r (M, 3) and e (R, M, 3) component-major: (R, M, 3), component-major."""
     rt, et = r.T, e.transpose(0, 2, 1)
     out = np.empty((e.shape[0], 3, e.shape[1]))
     for i, j, k in ((0, 1, 2), (1, 2, 0), (2, 0, 1)):
