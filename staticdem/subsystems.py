@@ -73,9 +73,9 @@ def group_name(types: tuple[int, ...]) -> str:
     return GROUP_NAMES.get(types, "+".join(DOF_NAMES[t] for t in types))
 
 
-def _bits(code: int) -> np.ndarray:
-    """(6,) bool: the DOF types of a :attr:`Strain.type_codes` code."""
-    return ((code >> np.arange(6)) & 1).astype(bool)
+def type_bits(codes) -> np.ndarray:
+    """(..., 6) bool: the DOF types in :attr:`Strain.type_codes` codes (an array or an int)."""
+    return ((np.asarray(codes)[..., None] >> np.arange(6)) & 1).astype(bool)
 
 
 def row_codes(strain: Strain) -> np.ndarray:
@@ -109,7 +109,7 @@ def dof_groups(strains: list[Strain]) -> list[tuple[int, ...]]:
     link = np.zeros((6, 6), bool)
     for s in strains:
         for code in np.flatnonzero(np.bincount(row_codes(s).ravel(), minlength=64)):
-            link |= np.outer(_bits(code), _bits(code))
+            link |= np.outer(type_bits(code), type_bits(code))
     n, label = connected_components(sp.csr_matrix(link), directed=False)
     return sorted(tuple(int(t) for t in np.flatnonzero(label == g)) for g in range(n))
 
@@ -141,9 +141,7 @@ def check_stiffness(strains: list[Strain], held_mask: np.ndarray) -> None:
     reached = np.zeros(n, np.uint8)
     for end in (0, 1):
         np.bitwise_or.at(reached, links[:, end], codes[end])
-    loose = np.flatnonzero(
-        ~((reached[:, None] >> np.arange(6)) & 1).astype(bool).ravel() & ~held_mask
-    )
+    loose = np.flatnonzero(~type_bits(reached).ravel() & ~held_mask)
     if loose.size:
         dof = int(loose[0])
         raise SingularSystemError(
