@@ -80,40 +80,46 @@ def _row_columns(p, row, links, ptr, entry, index, two_rings, seen, out):
     return n
 
 
+@nb.njit(cache=True)
+def _width(ptr, two_rings):
+    """An upper bound of any row's column count."""
+    degree = 1
+    for p in range(ptr.size - 1):
+        degree = max(degree, ptr[p + 1] - ptr[p])
+    return 1 + degree * (1 + degree if two_rings else 1)
+
+
 @nb.njit(parallel=True, cache=True)
-def pattern(links, ptr, entry, index, active, two_rings, chunks):
-    """K's block rows (indptr, sorted indices) over the active particles.
+def row_sizes(links, ptr, entry, index, active, two_rings, chunks):
+    """(n + 1,) K's blocks per row over the active particles, after a leading 0.
 
     The rows are split into ``chunks`` (one per thread), each with its own marks.
     """
-    n_rows = active.size
-    bounds = _chunk_bounds(n_rows, chunks)
-    width = 1
-    for p in range(ptr.size - 1):
-        width = max(width, ptr[p + 1] - ptr[p])
-    width = 1 + width * (1 + width if two_rings else 1)
-    counts = np.zeros(n_rows + 1, np.int64)
+    bounds, width = _chunk_bounds(active.size, chunks), _width(ptr, two_rings)
+    counts = np.zeros(active.size + 1, np.int64)
     for c in nb.prange(chunks):
         seen, out = np.full(index.size, -1, np.int64), np.empty(width, np.int64)
         for i in range(bounds[c], bounds[c + 1]):
             counts[i + 1] = _row_columns(
                 active[i], i, links, ptr, entry, index, two_rings, seen, out
             )
-    indptr = np.cumsum(counts)
-    indices = np.empty(indptr[-1], np.int32)
+    return counts
+
+
+@nb.njit(parallel=True, cache=True)
+def fill_rows(links, ptr, entry, index, active, two_rings, chunks, indptr, indices, data):
+    """Each row's sorted block columns into ``indices``, and its blocks zeroed.
+
+    Zeroing here, row by row on every thread, is the first touch of K's memory: it
+    costs page faults, spread over the cores, and no extra pass.
+    """
+    bounds, width = _chunk_bounds(active.size, chunks), _width(ptr, two_rings)
     for c in nb.prange(chunks):
         seen, out = np.full(index.size, -1, np.int64), np.empty(width, np.int64)
         for i in range(bounds[c], bounds[c + 1]):
             n = _row_columns(active[i], i, links, ptr, entry, index, two_rings, seen, out)
             indices[indptr[i] : indptr[i + 1]] = np.sort(out[:n])
-    return indptr, indices
-
-
-@nb.njit(parallel=True, cache=True)
-def zero(data):
-    """data[:] = 0 by all threads, so that fresh memory is first touched in parallel."""
-    for i in nb.prange(data.shape[0]):
-        data[i] = 0.0
+            data[indptr[i] : indptr[i + 1]] = 0.0
 
 
 @nb.njit(cache=True)

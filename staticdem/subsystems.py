@@ -205,12 +205,13 @@ def _compiled_stiffness(
     link_strains = [s for s in strains if s.gather is None]
     cell_groups = _same_gather([s for s in strains if s.gather is not None])
     chunks = kernels.threads()
-    indptr, indices = kernels.pattern(kept_links, ptr, entry, index, ids, bool(cell_groups), chunks)
+    rings = (kept_links, ptr, entry, index, ids, bool(cell_groups), chunks)
+    indptr = np.cumsum(kernels.row_sizes(*rings))
     g = len(types)
     # numpy's allocation, not numba's: numpy advises transparent huge pages. For K's
     # 0.9 GB at a million particles: 0.08-0.16 s against 0.2-0.3 s, once warm
-    data = np.empty((indices.size, g, g))
-    kernels.zero(data)
+    indices, data = np.empty(indptr[-1], np.int32), np.empty((indptr[-1], g, g))
+    kernels.fill_rows(*rings, indptr, indices, data)
     rows = 0
     if link_strains:
         coef, w = group_coefficients(link_strains, types, kept, kernels)
