@@ -5,7 +5,8 @@ reference here is the 6N x 6N ``assembly.stiffness`` (each effect's sparse C^T W
 itself checked against the Hessian of the nonlinear energy in test_effects),
 restricted to the group's free DOFs. Supports mix clamped particles, particles with
 only some DOFs held, and nonzero prescribed values, so that every branch (inactive
-ends, partly held particles, the -K_fc u_c load) is exercised.
+ends, partly held particles, the -K_fc u_c load) is exercised. Each check runs on both
+engines: the sparse product and, where numba is installed, the compiled kernels.
 """
 
 from __future__ import annotations
