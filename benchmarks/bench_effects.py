@@ -14,8 +14,8 @@ R = 10), three measurements, each run three times in one process, with each engi
 
 The first of the three runs touches fresh memory; on this virtual machine that alone
 costs up to half the time (docs/performance.md), so both the first and the best are
-reported. The first compiled run also loads the kernels from numba's cache (about
-0.3 s, once per process); it is timed apart, before the cases. The rate is links per
+reported. The first compiled run also loads the kernels from numba's cache (0.36-0.45
+s, once per process); it is timed apart, before the cases. The rate is links per
 second of the whole measurement.
 
 Run:  python benchmarks/bench_effects.py [--n 100000] [--out FILE]
@@ -78,14 +78,17 @@ def main() -> None:
     opts = effect_options(scene, held)
     every = np.ones(asm.n_particles, bool)
     all_dofs = tuple(range(6))
+    parts = strains(asm, scene.material, tuple(EFFECTS), opts)
+    small = np.zeros(asm.n_particles, bool)
+    small[:100] = True
+    # the load alone: the import and every kernel's first call, on a 100-particle group
     t0 = time.perf_counter()
     kernels = compiled_kernels()
     if kernels is None:
         raise SystemExit("bench_effects needs numba for the compiled engine: pip install '.[fast]'")
-    small = np.zeros(asm.n_particles, bool)
-    small[:100] = True
-    group_stiffness(strains(asm, scene.material, tuple(EFFECTS), opts), all_dofs, small, kernels)
+    group_stiffness(parts, all_dofs, small, kernels)
     load = time.perf_counter() - t0
+    del parts
     print(f"kernels loaded in {load:.2f} s (numba cache; once per process)")
 
     def full(effects, engine):
