@@ -11,6 +11,7 @@ engines: the sparse product and, where numba is installed, the compiled kernels.
 
 from __future__ import annotations
 
+import dataclasses
 from functools import cache
 
 import numpy as np
@@ -192,3 +193,18 @@ def test_without_numba_the_product_assembles_and_compiled_is_refused(monkeypatch
     assert system.engine == "product"
     with pytest.raises(ImportError, match=r"staticdem\[fast\]"):
         build_subsystems(parts, f, held, np.zeros(f.size), [(2, 3, 4)], compiled=True)
+
+
+@pytest.mark.parametrize("kind", ["plate", "block"])
+def test_effects_built_in_threads_equal_the_effects_built_in_turn(kind, monkeypatch):
+    import staticdem.stiffness.operators as operators
+
+    asm = assembly(kind)
+    opts = Options(clamped=supports(asm)[2], model="consistent")
+    in_turn = strains(asm, Material(2.0e7, 0.3), ALL, opts)
+    monkeypatch.setattr(operators, "THREADS_FROM_LINKS", 0)
+    threaded = strains(asm, Material(2.0e7, 0.3), ALL, opts)
+    assert [s.name for s in threaded] == [s.name for s in in_turn]
+    for a, b in zip(threaded, in_turn, strict=True):
+        for f in dataclasses.fields(a):
+            np.testing.assert_equal(getattr(a, f.name), getattr(b, f.name))

@@ -271,6 +271,43 @@ def test_fem_peer_in_a_sweep(tmp_path):
     assert fem["order_eq44_center"] > 1.5
 
 
+def test_repeats_keep_each_runs_fastest_time(tmp_path):
+    args = parse([str(SMALL), "--spacings", "0.4", "--fem", "rm", "--fem-nrefs", "2"])
+    args.out, args.quiet, args.in_process, args.repeats = str(tmp_path), True, False, 3
+    assert cli(args) == 0
+    records = load_records(tmp_path).values()
+    assert {r["family"] for r in records} == {"dem", "fem"}
+    assert all(r["status"] == "ok" and r["repeats"] == 3 for r in records)
+
+
+def test_of_two_runs_of_one_level_the_newer_counts():
+    from staticdem.studies.converge.analysis import _series
+
+    def rec(level, n, created):
+        return {"status": "ok", "series": ["dem", "c"], "level": level, "n_particles": n,
+                "created": created}  # fmt: skip
+
+    old, new, other = (
+        rec(0, 100, "2026-01-01T00:00:00"),
+        rec(0, 101, "2026-02-01T00:00:00"),
+        rec(1, 400, "2026-01-01T00:00:00"),
+    )
+    ((series, recs),) = _series([new, other, old]).items()
+    assert series == ("dem", "c") and recs == [new, other]
+
+
+def test_fastest_keeps_the_fastest_call_and_does_not_repeat_a_slow_one(monkeypatch):
+    from staticdem.studies.converge import worker
+
+    clock = iter([0.0, 0.5, 1.0, 1.1, 2.0, 2.3])  # calls of 0.5, 0.1 and 0.3 s
+    monkeypatch.setattr(worker.time, "perf_counter", lambda: next(clock))
+    calls = iter("abc")
+    assert worker.fastest(lambda: next(calls), 3) == ("b", pytest.approx(0.1))
+    clock = iter([0.0, 5.0, 6.0, 6.1])  # a first call of 5 s is not repeated
+    calls = iter("ab")
+    assert worker.fastest(lambda: next(calls), 3) == ("a", 5.0)
+
+
 # ---------------------------------------------------------------- other references
 
 

@@ -6,6 +6,8 @@ replaced. On every seed recipe (lattice, jittered, Poisson-disk, conforming ring
 rows, Lloyd-relaxed), on a many-sided outline and on the general outlines of
 staticdem.mesh.outline (non-convex, with holes), both give the same cells: the same
 links and boundary faces, areas, face lengths, midpoints and normals to 1e-12.
+Every test runs on both triangulations of the dual: Triangle's (the ``triangle``
+extra) and Qhull's.
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ import numpy as np
 import pytest
 
 import staticdem.mesh.tessellation as T
+from staticdem.mesh import delaunay
 from staticdem.mesh import seeds as sd
 from staticdem.mesh.assembly import plate_from_tessellation
 from staticdem.mesh.delaunay import circumcentres, merge_cocircular
@@ -24,6 +27,16 @@ from tests.test_outline import domains, seeds_in
 
 SQUARE = [[0, 0], [4, 0], [4, 4], [0, 4]]
 TOL = 1e-12
+
+
+@pytest.fixture(autouse=True, params=["triangle", "qhull"])
+def triangulator(request, monkeypatch) -> str:
+    """Each test once with Triangle's triangulation and once with Qhull's."""
+    if request.param == "triangle":
+        pytest.importorskip("triangle")
+    else:
+        monkeypatch.setattr(delaunay, "triangle_available", lambda: False)
+    return request.param
 
 
 def recipes() -> dict[str, tuple[np.ndarray, np.ndarray]]:
@@ -208,3 +221,46 @@ def test_a_triangulation_failure_is_a_one_line_error():
         triangulate(flat)
     assert str(info.value).startswith("seeds: Qhull could not triangulate them")
     assert "\n" not in str(info.value) and info.value.__cause__ is None
+
+
+def sorted_triangles(simplices: np.ndarray) -> np.ndarray:
+    """Each triangle's corners sorted, the triangles in lexicographic order."""
+    corners = np.sort(simplices, axis=1)
+    return corners[np.lexsort(corners.T[::-1])]
+
+
+def test_both_triangulations_are_the_one_delaunay_triangulation(triangulator):
+    # random points have a unique Delaunay triangulation: any correct engine gives it
+    points = np.random.default_rng(7).uniform(0, 1, (3000, 2))
+    simplices, neighbours = delaunay.triangulate(points)
+    from scipy.spatial import Delaunay
+
+    ref = Delaunay(points)
+    assert np.array_equal(sorted_triangles(simplices), sorted_triangles(ref.simplices))
+    # the neighbour opposite corner k holds the other two corners
+    for k in range(3):
+        inner = neighbours[:, k] >= 0
+        other = simplices[neighbours[inner, k]]
+        for j in ((k + 1) % 3, (k + 2) % 3):
+            assert np.all(np.any(other == simplices[inner, j][:, None], axis=1))
+    assert np.count_nonzero(neighbours < 0) == len(ref.convex_hull)
+
+
+def test_a_duplicate_point_leaves_triangle_for_qhull(triangulator):
+    points = np.array([[0, 0], [1, 0], [0, 1], [1, 1], [0, 1.0]])
+    if triangulator == "triangle":
+        assert delaunay.shewchuk(points) is None  # Triangle drops the duplicate
+    simplices, _ = delaunay.triangulate(points)
+    assert set(np.unique(simplices)) <= set(range(5)) and len(simplices) >= 2
+
+
+@pytest.mark.parametrize("scale", [1e-200, 1e-150, 1e150, 1e300])
+def test_triangle_gets_the_triangulation_at_any_scale(scale, triangulator):
+    # unscaled, Triangle crashed at 1e300 and returned a wrong triangulation at 1e150
+    if triangulator == "qhull":
+        pytest.skip("a test of Triangle alone")
+    from scipy.spatial import Delaunay
+
+    points = np.random.default_rng(5).uniform(-1, 1, (200, 2))
+    simplices, _ = delaunay.shewchuk(points * scale + 3.0 * scale)
+    assert np.array_equal(sorted_triangles(simplices), sorted_triangles(Delaunay(points).simplices))

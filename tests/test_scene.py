@@ -158,7 +158,7 @@ def test_unknown_key_differing_in_case_gets_a_suggestion(tmp_path, clamped_case)
         ("\nspacing = 0.5", "\nspacng = 0.5", "geometry.seeds.spacng", "spacing"),
         ('\nkind = "clamped"', '\nknd = "clamped"', "supports[0].knd", "kind"),
         ("\n[geometry]", "\n[geometri]", "geometri", "geometry"),
-        ('\ninclude = "all"', '\nincludes = "all"', "effects.includes", "include"),
+        ('\nmethod = "direct"', '\nmethd = "direct"', "solver.methd", "method"),
         ('\nmethod = "fit"', '\nmetod = "fit"', "probes[0].metod", "method"),
         ("\ninner = 2", "\niner = 2", "geometry.seeds.rings[0].iner", "inner"),
     ],

@@ -308,6 +308,11 @@ def _fem_peer(fem) -> None:
     )
 
 
+#: ``converge --repeats`` times again only runs faster than this (s): a slower run's
+#: time is not milliseconds of noise.
+REPEAT_BELOW_SECONDS = 2.0
+
+
 def _running(run) -> None:
     run.add_argument(
         "--budget",
@@ -320,6 +325,13 @@ def _running(run) -> None:
         type=positive_float,
         metavar="GIB",
         help="skip runs predicted to need more memory (default: 80 %% of RAM)",
+    )
+    run.add_argument(
+        "--repeats",
+        type=positive_int,
+        default=1,
+        help="time each run up to this many times and keep its fastest (a run over "
+        f"{REPEAT_BELOW_SECONDS:g} s once); default 1",
     )
     run.add_argument("--redo", action="store_true", help="rerun runs already recorded")
     run.add_argument("--retry-failed", action="store_true", help="rerun failed runs")

@@ -1,4 +1,4 @@
-"""2D Voronoi ridges as the dual of one Delaunay triangulation (numpy and Qhull's Delaunay).
+"""2D Voronoi ridges as the dual of one Delaunay triangulation.
 
 The Voronoi vertices of 2D points are the circumcentres of their Delaunay triangles,
 and the ridge between two points joins the circumcentres of the two triangles that
@@ -6,9 +6,15 @@ share their Delaunay edge (a hull edge's ridge reaches infinity). Everything aft
 the triangulation is vectorised: circumcentres, the edges with their two triangles,
 and the fan areas and centroids of the cells. This is what :func:`.tessellation.
 voronoi_2d` builds its cells from, and what a Lloyd step costs: one triangulation.
+
+The triangulation is Shewchuk's Triangle where the ``triangle`` extra is installed
+(12x faster than Qhull at a million points: 0.84 s against 10.7 s), Qhull's otherwise
+and wherever Triangle would drop a point (duplicates) or finds no triangle.
 """
 
 from __future__ import annotations
+
+import importlib.util
 
 import numpy as np
 from scipy.spatial import Delaunay, QhullError
@@ -16,12 +22,68 @@ from scipy.spatial import Delaunay, QhullError
 from staticdem.errors import GeometryError
 
 
-def triangulate(points: np.ndarray) -> Delaunay:
-    """Qhull's Delaunay triangulation of 2D points; a Qhull failure as a GeometryError."""
+def triangle_available() -> bool:
+    """Whether Shewchuk's Triangle (``pip install ".[triangle]"``) can be imported."""
+    return importlib.util.find_spec("triangle") is not None
+
+
+def triangulate(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The Delaunay triangulation of 2D points: Triangle's where it is installed and
+    uses every point, Qhull's otherwise.
+
+    Parameters
+    ----------
+    points : (n, 2) finite points.
+
+    Returns
+    -------
+    simplices : (T, 3) each triangle's corners.
+    neighbours : (T, 3) the triangle opposite each corner; -1 on the hull.
+
+    Raises
+    ------
+    GeometryError
+        Where Qhull cannot triangulate the points (one line).
+    """
+    if triangle_available():
+        found = shewchuk(points)
+        if found is not None:
+            return found
     try:
-        return Delaunay(points)
+        tri = Delaunay(points)
     except QhullError as exc:
         raise qhull_failure(exc, "triangulate") from None
+    return tri.simplices, tri.neighbors
+
+
+def shewchuk(points: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """Triangle's triangulation with its neighbours, or None where it is not a
+    triangulation of every point (Qhull then decides, and explains a failure).
+
+    Triangle drops duplicates, finds no triangle on a line, and at coordinates near
+    the limits of double precision overflows (it crashed at 1e300) or returns a wrong
+    triangulation (at 1e150), so it is given the points centred and scaled to unit
+    size (which leaves the Delaunay triangulation as it is), and its answer is checked:
+    every triangle counter-clockwise, and as many as a triangulation of these points
+    has (2 n - 2 - h, with h the hull's edges).
+    """
+    import triangle
+
+    centre = 0.5 * (points.max(axis=0) + points.min(axis=0))
+    unit = (points - centre) / max(float(np.abs(points - centre).max()), np.finfo(float).tiny)
+    out = triangle.triangulate({"vertices": unit}, "Qzn")  # quiet, from 0, neighbours
+    simplices = out.get("triangles")
+    if simplices is None or len(simplices) == 0:
+        return None
+    simplices, neighbours = simplices.astype(np.intp), out["neighbors"].astype(np.intp)
+    a, b, c = (unit[simplices[:, k]] for k in range(3))
+    turn = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
+    hull = np.count_nonzero(neighbours < 0)
+    if len(simplices) != 2 * len(points) - 2 - hull or not np.all(turn > 0):
+        return None
+    if np.bincount(simplices.ravel(), minlength=len(points)).min() == 0:
+        return None
+    return simplices, neighbours
 
 
 def qhull_failure(exc: Exception, verb: str) -> GeometryError:
@@ -47,7 +109,9 @@ def circumcentres(points: np.ndarray, simplices: np.ndarray) -> np.ndarray:
     return a + np.column_stack([ux, uy])
 
 
-def dual_edges(tri: Delaunay, n: int) -> tuple[np.ndarray, np.ndarray]:
+def dual_edges(
+    simplices: np.ndarray, neighbours: np.ndarray, n: int
+) -> tuple[np.ndarray, np.ndarray]:
     """The Delaunay edges with at least one of the first ``n`` points, each once.
 
     Returns
@@ -55,7 +119,6 @@ def dual_edges(tri: Delaunay, n: int) -> tuple[np.ndarray, np.ndarray]:
     ends : (F, 2) the edge's two points, the smaller index first.
     sides : (F, 2) the two triangles that share it; -1 in column 1 on the hull.
     """
-    simplices, neighbours = tri.simplices, tri.neighbors
     # the edge opposite corner k of triangle t joins corners k + 1 and k + 2
     p = simplices[:, [1, 2, 0]].ravel()
     q = simplices[:, [2, 0, 1]].ravel()
@@ -83,9 +146,9 @@ def dual_ridges(points: np.ndarray, n: int, owner: np.ndarray):
         is the seed's own mirror (a face on the domain boundary).
     flat : (2 F,) the ridges' vertex indices; -1 for a vertex at infinity.
     """
-    tri = triangulate(points)
-    ends, sides = dual_edges(tri, n)
-    vertices = circumcentres(points, tri.simplices)
+    simplices, neighbours = triangulate(points)
+    ends, sides = dual_edges(simplices, neighbours, n)
+    vertices = circumcentres(points, simplices)
     flat = sides.ravel()
     finite = np.all(np.isfinite(vertices), axis=1)
     flat[(flat >= 0) & ~finite[np.maximum(flat, 0)]] = -1  # a flat triangle: no vertex

@@ -88,8 +88,9 @@ class Pardiso:
         return self._solver.solve(self.upper, np.asarray(b, dtype=float))
 
     def destroy(self) -> None:
-        """Release MKL's memory for this factorisation."""
-        self._solver.free_memory(everything=False)
+        """Release all of MKL's memory for this factorisation (its phase -1: releasing
+        only the factors, phase 0, left about 150 MiB per 300 000-DOF solve behind)."""
+        self._solver.free_memory(everything=True)
 
 
 def factorise(kff: sp.spmatrix, choice: str = "auto"):

@@ -21,14 +21,19 @@ from staticdem.effects.volumetric_bending import couple_offsets
 from staticdem.mesh.assembly import Assembly
 from staticdem.spec.scene import Material
 
+#: The effects are built in threads from this many links (:func:`strains`).
+THREADS_FROM_LINKS = 200_000
+
 
 def strains(
     asm: Assembly, material: Material, effects: Iterable[str], options: Options
 ) -> list[Strain]:
     """The linearised strain operator of each named effect.
 
-    The effects are built in threads: their numpy arithmetic releases the GIL, and at
-    3M links two threads built all five in 0.95 s against 1.75-1.83 s in one (warm).
+    From :data:`THREADS_FROM_LINKS` links the effects are built in threads: their numpy
+    arithmetic releases the GIL, and at 3M links two threads built all five in 0.95 s
+    against 1.75-1.83 s in one (warm). Below it, starting the threads costs more than
+    they save (at 2 700 links 2.6 ms against 1.7 ms in one).
     """
     names = list(effects)
     make_effects(asm, material, names, options)[:0]  # checks the names before the threads
@@ -43,7 +48,10 @@ def strains(
             strain.type_codes  # noqa: B018 (computed here, in the worker thread)
         return parts
 
-    with ThreadPoolExecutor(max_workers=max(1, min(len(names), os.cpu_count() or 1))) as pool:
+    workers = min(len(names), os.cpu_count() or 1) if asm.n_links >= THREADS_FROM_LINKS else 1
+    if workers <= 1:
+        return [strain for name in names for strain in build(name)]
+    with ThreadPoolExecutor(max_workers=workers) as pool:
         return [strain for parts in pool.map(build, names) for strain in parts]
 
 

@@ -384,6 +384,7 @@ def _solve(K, f, T, timings: dict) -> np.ndarray:
     A = (Tc.T @ K @ Tc).tocsc()
     lu = factorise(A)
     x = T @ lu.solve(Tc.T @ f)
+    getattr(lu, "destroy", lambda: None)()  # PARDISO's memory is outside Python's
     timings["solve"] = time.perf_counter() - t0
     return x
 

@@ -126,6 +126,7 @@ def _solve(K, f, fixed, timings, solver="spsolve"):
         kff = K[free][:, free]
         lu = superlu(kff) if solver == "splu-sym" else factorise(kff)
         x[free] = lu.solve(f[free])
+        getattr(lu, "destroy", lambda: None)()  # PARDISO's memory is outside Python's
     timings["solve"] = time.perf_counter() - t0
     return x
 

@@ -83,7 +83,7 @@ def scene_dict(
         "title": f"table1 nu={nu} h={h}",
         "geometry": geometry,
         "material": {"E": E, "nu": nu},
-        "effects": {"include": "all"} | (effects or {}),
+        "effects": effects or {},
         "supports": [
             {"kind": "clamped", "outside_circle": {"center": [0.0, 0.0], "radius": RADIUS}}
         ],

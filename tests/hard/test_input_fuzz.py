@@ -336,10 +336,12 @@ def _interrupt(words: list[str], delay: float | None) -> tuple[int, str]:
 @pytest.mark.parametrize("delay", [None, 0.3, 1.0], ids=["first stage", "0.3 s", "1 s"])
 def test_ctrl_c_is_one_line_and_exit_130(tmp_path, delay):
     # None: the run has started (its first stage); 0.3 s: the imports of the numerical
-    # libraries, on an idle machine; 1 s: the run. (A Ctrl-C in the interpreter's own
-    # first 0.1 s of start-up, before any of staticdem runs, is Python's to report.)
+    # libraries, on an idle machine; 1 s: the run (eight tables: one takes under 1 s).
+    # (A Ctrl-C in the interpreter's own first 0.1 s of start-up, before any of
+    # staticdem runs, is Python's to report.)
     words = ["run", str(CASE), "--out", str(tmp_path / "out")]
-    code, err = _interrupt(words if delay is None else ["table1", "--quiet"], delay)
+    tables = ["table1", "--quiet", "--seed", *map(str, range(8))]
+    code, err = _interrupt(words if delay is None else tables, delay)
     assert "Traceback" not in err, err
     assert code == 130, (code, err)
     lines = [line for line in err.strip().splitlines() if not line.startswith("[")]

@@ -99,10 +99,17 @@ def pareto_front(points: list[tuple[float, float]]) -> list[int]:
 
 
 def _series(records: Iterable[dict]) -> dict[tuple, list[dict]]:
-    groups: dict[tuple, list[dict]] = {}
+    """The finished runs of each series by size; of two runs of one series and level
+    (a scene edited between two studies in one folder) the newer."""
+    latest: dict[tuple, dict] = {}
     for rec in records:
         if rec.get("status") == "ok":
-            groups.setdefault(tuple(rec["series"]), []).append(rec)
+            slot = (tuple(rec["series"]), rec["level"])
+            if slot not in latest or rec["created"] >= latest[slot]["created"]:
+                latest[slot] = rec
+    groups: dict[tuple, list[dict]] = {}
+    for (series, _level), rec in latest.items():
+        groups.setdefault(series, []).append(rec)
     for recs in groups.values():
         recs.sort(key=_count)
     return groups

@@ -121,6 +121,7 @@ def cli(args) -> int:
             say,
             budget=args.budget,
             max_memory_mib=max_mem,
+            repeats=args.repeats,
             redo=args.redo,
             retry_failed=args.retry_failed,
             isolate=not args.in_process,

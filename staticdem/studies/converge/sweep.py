@@ -57,13 +57,15 @@ def sweep(
     redo: bool = False,
     retry_failed: bool = False,
     isolate: bool = True,
+    repeats: int = 1,
 ) -> dict:
     """Run what is not already recorded in ``out``; return what ran, was kept or skipped.
 
     Levels run coarse to fine. A series (same case, mesh, solver and seed) stops
     where its last run failed, or where its last run's time or memory, grown by
     :data:`TIME_GROWTH` / :data:`MEMORY_GROWTH` per halving, would pass ``budget``
-    seconds or ``max_memory_mib``.
+    seconds or ``max_memory_mib``. Each run is timed up to ``repeats`` times and its
+    fastest kept (:func:`.worker.fastest`).
     """
     say = log or (lambda _m: None)
     out = Path(out)
@@ -86,8 +88,10 @@ def sweep(
     start = time.perf_counter()
     count = 0
     levels = sorted({r.level for r in todo})
-    for family in ("dem", "fem"):
-        for level in levels:
+    # the families alternate level by level, so that a drift in the machine's speed
+    # during a study falls on both alike
+    for level in levels:
+        for family in ("dem", "fem"):
             batch = [r for r in todo if r.level == level and r.family == family]
             go = []
             for r in batch:
@@ -102,7 +106,7 @@ def sweep(
             for r in go:
                 groups.setdefault(r.group, []).append(r)
             for members in groups.values():
-                for rec in _run_group(members, out, isolate):
+                for rec in _run_group(members, out, isolate, repeats):
                     count += 1
                     done[rec["key"]] = rec
                     ran.append(rec["key"])
@@ -152,7 +156,7 @@ def _progress(run: Run, rec: dict) -> str:
     )
 
 
-def _run_group(members: list[Run], out: Path, isolate: bool) -> Iterable[dict]:
+def _run_group(members: list[Run], out: Path, isolate: bool, repeats: int) -> Iterable[dict]:
     """Run a group in a fresh worker process (or in this one); yield each record."""
     if not isolate:
         records: list[dict] = []
@@ -161,10 +165,10 @@ def _run_group(members: list[Run], out: Path, isolate: bool) -> Iterable[dict]:
             _write_record(out, rec)
             records.append(rec)
 
-        (run_dem_group if members[0].family == "dem" else run_fem_group)(members, emit)
+        (run_dem_group if members[0].family == "dem" else run_fem_group)(members, emit, repeats)
         yield from records
         return
-    job = {"out": str(out), "runs": [r.__dict__ for r in members]}
+    job = {"out": str(out), "runs": [r.__dict__ for r in members], "repeats": repeats}
     env = dict(os.environ)
     root = str(Path(__file__).resolve().parents[1])
     env["PYTHONPATH"] = root + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from staticdem.cli.arguments import REPEAT_BELOW_SECONDS
 from staticdem.errors import StaticDemError
 from staticdem.post.analytic import KAPPA_EQ44
 from staticdem.studies.converge.plan import (
@@ -87,8 +88,27 @@ def _base_record(run: Run) -> dict:
     }
 
 
-def run_dem_group(runs: list[Run], emit: Callable[[dict], None]) -> None:
-    """Build the mesh the runs share once, then run each; ``emit`` gets each record."""
+def fastest(fn: Callable[[], object], repeats: int) -> tuple[object, float]:
+    """The value and time of the fastest of up to ``repeats`` calls of ``fn``; a call
+    slower than :data:`REPEAT_BELOW_SECONDS` is not repeated (milliseconds of noise
+    matter only to short runs)."""
+    best, value = math.inf, None
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        out = fn()
+        seconds = time.perf_counter() - t0
+        if seconds < best:
+            best, value = seconds, out
+        if seconds > REPEAT_BELOW_SECONDS:
+            break
+    return value, best
+
+
+def run_dem_group(runs: list[Run], emit: Callable[[dict], None], repeats: int = 1) -> None:
+    """Build the mesh the runs share once, then run each; ``emit`` gets each record.
+
+    Each stage (seeds, tessellation, extrusion, the run) is timed up to ``repeats``
+    times and its fastest kept (:func:`fastest`)."""
     import gc
 
     from staticdem.mesh.assembly import plate_from_tessellation
@@ -102,12 +122,9 @@ def run_dem_group(runs: list[Run], emit: Callable[[dict], None]) -> None:
         import pyamg  # noqa: F401  (imported outside the timings, as a user's session would)
     geo = specs[0].geometry
     resettable = _reset_peak()
-    t0 = time.perf_counter()
-    points = plate_seeds(geo)
-    t1 = time.perf_counter()
-    tess = tessellate(points, geo.domain)
-    t2 = time.perf_counter()
-    mesh_timings = {"seeds": t1 - t0, "tessellation": t2 - t1}
+    points, t_seeds = fastest(lambda: plate_seeds(geo), repeats)
+    tess, t_tess = fastest(lambda: tessellate(points, geo.domain), repeats)
+    mesh_timings = {"seeds": t_seeds, "tessellation": t_tess}
     mesh_peak = _peak_mib()
     plates: dict[float, tuple] = {}
     for r, spec in zip(runs, specs, strict=True):
@@ -115,16 +132,15 @@ def run_dem_group(runs: list[Run], emit: Callable[[dict], None]) -> None:
         record = _base_record(r)
         try:
             if h not in plates:
-                t3 = time.perf_counter()
-                plates[h] = (plate_from_tessellation(tess, h), time.perf_counter() - t3)
+                plates[h] = fastest(lambda h=h: plate_from_tessellation(tess, h), repeats)
             asm, extrude = plates[h]
             gc.collect()
             _reset_peak()
-            t4 = time.perf_counter()
             with warnings.catch_warnings(record=True) as caught:
                 warnings.simplefilter("always")
-                result = run(load_scene(spec), assembly=asm)
-            seconds = time.perf_counter() - t4
+                result, seconds = fastest(
+                    lambda spec=spec, asm=asm: run(load_scene(spec), assembly=asm), repeats
+                )
             record.update(_dem_measures(result))
             if caught:
                 record["warnings"] = sorted({str(w.message) for w in caught})
@@ -137,6 +153,7 @@ def run_dem_group(runs: list[Run], emit: Callable[[dict], None]) -> None:
                 wall_seconds=mesh_seconds + seconds,
                 peak_rss_mib=max(mesh_peak, _peak_mib()),
                 memory_method=_memory_method(resettable),
+                repeats=repeats,
             )
             del result
         except (StaticDemError, MemoryError) as exc:
@@ -187,8 +204,9 @@ def model_limit(options: dict) -> tuple[float, str]:
     )
 
 
-def run_fem_group(runs: list[Run], emit: Callable[[dict], None]) -> None:
-    """Solve each FEM peer run (one element and mesh level, several cases)."""
+def run_fem_group(runs: list[Run], emit: Callable[[dict], None], repeats: int = 1) -> None:
+    """Solve each FEM peer run (one element and mesh level, several cases), each timed
+    up to ``repeats`` times, its fastest kept (:func:`fastest`)."""
     import gc
 
     from staticdem.studies.fem_plate import solve_clamped_disk
@@ -203,19 +221,20 @@ def run_fem_group(runs: list[Run], emit: Callable[[dict], None]) -> None:
         try:
             gc.collect()
             _reset_peak()
-            t0 = time.perf_counter()
-            sol = solve_clamped_disk(
-                s["element"],
-                s["nrefs"],
-                c["R"],
-                c["E"],
-                c["nu"],
-                c["h"],
-                c["P"],
-                s["kappa"],
-                s.get("solver", "spsolve"),
+            sol, seconds = fastest(
+                lambda c=c, s=s: solve_clamped_disk(
+                    s["element"],
+                    s["nrefs"],
+                    c["R"],
+                    c["E"],
+                    c["nu"],
+                    c["h"],
+                    c["P"],
+                    s["kappa"],
+                    s.get("solver", "spsolve"),
+                ),
+                repeats,
             )
-            seconds = time.perf_counter() - t0
             rr = np.hypot(sol.points[:, 0], sol.points[:, 1])
             record.update(
                 status="ok",
@@ -237,6 +256,7 @@ def run_fem_group(runs: list[Run], emit: Callable[[dict], None]) -> None:
                 wall_seconds=seconds,
                 peak_rss_mib=_peak_mib(),
                 memory_method=_memory_method(resettable),
+                repeats=repeats,
             )
             if math.isinf(s["kappa"]):
                 record["kappa"] = None
@@ -255,7 +275,7 @@ def _worker_main() -> int:
         _write_record(out, record)
         print(json.dumps({"key": record["key"], "status": record["status"]}), flush=True)
 
-    (run_dem_group if runs[0].family == "dem" else run_fem_group)(runs, emit)
+    (run_dem_group if runs[0].family == "dem" else run_fem_group)(runs, emit, job["repeats"])
     return 0
 
 
