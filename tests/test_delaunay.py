@@ -255,12 +255,10 @@ def test_a_duplicate_point_leaves_triangle_for_qhull(triangulator):
 
 
 @pytest.mark.parametrize("scale", [1e-200, 1e-150, 1e150, 1e300])
-def test_triangle_gets_the_triangulation_at_any_scale(scale, triangulator):
+def test_either_engine_gets_the_triangulation_at_any_scale(scale, triangulator):
     # unscaled, Triangle crashed at 1e300 and returned a wrong triangulation at 1e150
-    if triangulator == "qhull":
-        pytest.skip("a test of Triangle alone")
     from scipy.spatial import Delaunay
 
     points = np.random.default_rng(5).uniform(-1, 1, (200, 2))
-    simplices, _ = delaunay.shewchuk(points * scale + 3.0 * scale)
+    simplices, _ = delaunay.triangulate(points * scale + 3.0 * scale)
     assert np.array_equal(sorted_triangles(simplices), sorted_triangles(Delaunay(points).simplices))

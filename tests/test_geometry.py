@@ -536,3 +536,22 @@ def test_free_volume_is_the_free_faces_pyramids():
     )
     pyramids = np.bincount(asm.free_cells, asm.free_areas * height / 3.0, asm.n_particles)
     np.testing.assert_allclose(asm.free_volumes, pyramids, rtol=1e-10, atol=1e-14)
+
+
+def test_a_block_far_from_the_origin_gets_its_cells():
+    # at 1e12 with cells of 0.25, Qhull found no faces in absolute coordinates
+    from staticdem.mesh.tessellation import voronoi_3d
+
+    seeds = sd.lattice([0, 0, 0], [1, 0.5, 0.5], 0.25)
+    near = voronoi_3d(seeds, [0, 0, 0], [1, 0.5, 0.5])
+    shift = np.array([1e12, 1e-12, 0.0])
+    far = voronoi_3d(seeds + shift, shift, shift + np.array([1, 0.5, 0.5]))
+
+    def faces(t):
+        rows = np.sort(t.face_cells, axis=1)
+        return rows[np.lexsort(rows.T[::-1])]
+
+    assert np.array_equal(faces(far), faces(near))
+    assert np.array_equal(far.seeds, seeds + shift)
+    corners = np.sort(np.round(far.vertices - shift, 3), axis=0)
+    assert np.array_equal(corners, np.sort(np.round(near.vertices, 3), axis=0))

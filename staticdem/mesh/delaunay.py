@@ -45,12 +45,17 @@ def triangulate(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     GeometryError
         Where Qhull cannot triangulate the points (one line).
     """
+    # both engines work on the points centred and scaled to unit size, which leaves
+    # the Delaunay triangulation as it is: raw, Triangle crashed at coordinates of
+    # 1e300 and returned a wrong triangulation at 1e150
+    centre = 0.5 * (points.max(axis=0) + points.min(axis=0))
+    unit = (points - centre) / max(float(np.abs(points - centre).max()), np.finfo(float).tiny)
     if triangle_available():
-        found = shewchuk(points)
+        found = shewchuk(unit)
         if found is not None:
             return found
     try:
-        tri = Delaunay(points)
+        tri = Delaunay(unit)
     except QhullError as exc:
         raise qhull_failure(exc, "triangulate") from None
     return tri.simplices, tri.neighbors
@@ -60,23 +65,19 @@ def shewchuk(points: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
     """Triangle's triangulation with its neighbours, or None where it is not a
     triangulation of every point (Qhull then decides, and explains a failure).
 
-    Triangle drops duplicates, finds no triangle on a line, and at coordinates near
-    the limits of double precision overflows (it crashed at 1e300) or returns a wrong
-    triangulation (at 1e150), so it is given the points centred and scaled to unit
-    size (which leaves the Delaunay triangulation as it is), and its answer is checked:
-    every triangle counter-clockwise, and as many as a triangulation of these points
-    has (2 n - 2 - h, with h the hull's edges).
+    Triangle drops duplicates and finds no triangle on a line, so its answer is
+    checked: every triangle counter-clockwise, and as many as a triangulation of these
+    points has (2 n - 2 - h, with h the hull's edges). Give it points of about unit
+    size (:func:`triangulate` does).
     """
     import triangle
 
-    centre = 0.5 * (points.max(axis=0) + points.min(axis=0))
-    unit = (points - centre) / max(float(np.abs(points - centre).max()), np.finfo(float).tiny)
-    out = triangle.triangulate({"vertices": unit}, "Qzn")  # quiet, from 0, neighbours
+    out = triangle.triangulate({"vertices": points}, "Qzn")  # quiet, from 0, neighbours
     simplices = out.get("triangles")
     if simplices is None or len(simplices) == 0:
         return None
     simplices, neighbours = simplices.astype(np.intp), out["neighbors"].astype(np.intp)
-    a, b, c = (unit[simplices[:, k]] for k in range(3))
+    a, b, c = (points[simplices[:, k]] for k in range(3))
     turn = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
     hull = np.count_nonzero(neighbours < 0)
     if len(simplices) != 2 * len(points) - 2 - hull or not np.all(turn > 0):

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import functools
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from itertools import chain
 
 import numpy as np
@@ -496,14 +496,18 @@ def voronoi_3d(seeds, lower, upper) -> Tessellation3D:
     lower, upper = np.asarray(lower, float), np.asarray(upper, float)
     if lower.shape != (3,) or upper.shape != (3,) or np.any(upper <= lower):
         raise GeometryError(f"box: need lower < upper in every axis, got {lower} and {upper}")
-    normals, offsets = box_halfplanes(lower, upper)
+    # Qhull works about the box's centre: a box far from the origin (at 1e12 with
+    # cells of 0.25) left it no faces in absolute coordinates
+    centre = 0.5 * (lower + upper)
+    normals, offsets = box_halfplanes(lower - centre, upper - centre)
     volume = float(np.prod(upper - lower))
-    spacing = check_seeds(seeds, normals, offsets, 3, volume)
+    local = seeds - centre
+    spacing = check_seeds(local, normals, offsets, 3, volume)
     for cutoff in MIRROR_CUTOFFS * spacing:
-        tess = _attempt(_try_voronoi_3d, seeds, normals, offsets, cutoff)
+        tess = _attempt(_try_voronoi_3d, local, normals, offsets, cutoff)
         if tess is not None and abs(_volume_3d(tess) - volume) <= 1e-9 * volume:
             warn_dropped(tess.n_dropped)
-            return tess
+            return replace(tess, seeds=seeds, vertices=tess.vertices + centre)
     raise GeometryError("seeds: the clipped Voronoi cells do not tile the box")
 
 
