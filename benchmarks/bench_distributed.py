@@ -51,14 +51,15 @@ def scene_data(spacing: float) -> dict:
 
 def worker(spacing: float, out: str) -> None:
     sys.path.insert(0, str(REPO))
-    from staticdem.parallel import distributed
-    from staticdem.scene import load_scene
+    from staticdem.parallel.comm import Comm
+    from staticdem.parallel.domain import PieceDomain
+    from staticdem.scene import load_scene, run
     from staticdem.solve.petsc import comm_world
 
     base_rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-    comm = distributed.Comm(comm_world())
+    comm = Comm(comm_world())
     t0 = time.perf_counter()
-    result = distributed.run(load_scene(scene_data(spacing)), comm=comm)
+    result = run(load_scene(scene_data(spacing)), domain=PieceDomain(comm))
     total = time.perf_counter() - t0
     summary = result.summary()
     if comm.rank == 0:

@@ -49,16 +49,17 @@ def worker(spacing: float, out: str, names: list[str]) -> None:
     sys.path.insert(0, str(REPO / "benchmarks"))
     from bench_distributed import TOL, scene_data
 
-    from staticdem.parallel import distributed
-    from staticdem.scene import load_scene
+    from staticdem.parallel.comm import Comm
+    from staticdem.parallel.domain import PieceDomain
+    from staticdem.scene import load_scene, run
     from staticdem.solve.petsc import DEFAULT_OPTIONS, comm_world
 
-    comm = distributed.Comm(comm_world())
+    comm = Comm(comm_world())
     records = []
     for name in names:
         data = scene_data(spacing)
         data["solver"]["options"] = dict(SETS[name])
-        summary = distributed.run(load_scene(data), comm=comm).summary()
+        summary = run(load_scene(data), domain=PieceDomain(comm)).summary()
         (sub,) = summary["subsystems"]
         seconds = summary["seconds"]
         records.append(
