@@ -496,19 +496,29 @@ def voronoi_3d(seeds, lower, upper) -> Tessellation3D:
     lower, upper = np.asarray(lower, float), np.asarray(upper, float)
     if lower.shape != (3,) or upper.shape != (3,) or np.any(upper <= lower):
         raise GeometryError(f"box: need lower < upper in every axis, got {lower} and {upper}")
-    # Qhull works about the box's centre: a box far from the origin (at 1e12 with
-    # cells of 0.25) left it no faces in absolute coordinates
-    centre = 0.5 * (lower + upper)
-    normals, offsets = box_halfplanes(lower - centre, upper - centre)
     volume = float(np.prod(upper - lower))
-    local = seeds - centre
-    spacing = check_seeds(local, normals, offsets, 3, volume)
+    spacing = check_seeds(seeds, *box_halfplanes(lower, upper), 3, volume)
+    # Qhull works near the origin: a box far from it (at 1e12 with cells of 0.25) left
+    # it no faces in absolute coordinates
+    shift = near_origin(lower, upper)
+    normals, offsets = box_halfplanes(lower - shift, upper - shift)
+    local = seeds - shift
     for cutoff in MIRROR_CUTOFFS * spacing:
         tess = _attempt(_try_voronoi_3d, local, normals, offsets, cutoff)
         if tess is not None and abs(_volume_3d(tess) - volume) <= 1e-9 * volume:
             warn_dropped(tess.n_dropped)
-            return replace(tess, seeds=seeds, vertices=tess.vertices + centre)
+            return replace(tess, seeds=seeds, vertices=tess.vertices + shift)
     raise GeometryError("seeds: the clipped Voronoi cells do not tile the box")
+
+
+def near_origin(lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
+    """The shift that brings a box near the origin: its centre rounded to a multiple of
+    the power of two at or above its size. Zero for a box about the origin (so that
+    the pieces of a distributed run keep the serial run's rounding), and a round
+    number, which most coordinates lose exactly, for one far from it."""
+    size = float(np.max(upper - lower))
+    step = 2.0 ** np.ceil(np.log2(size))
+    return np.round(0.5 * (lower + upper) / step) * step
 
 
 def _try_voronoi_3d(seeds, normals, offsets, cutoff) -> Tessellation3D | None:
