@@ -13,10 +13,16 @@ bending system is factorised, in one process and alternating, by:
 - ``superlu-colamd``: SuperLU with its default column order;
 - ``superlu-nd``: SuperLU on the matrix permuted by METIS nested dissection of the
   particle graph (pymetis; skipped where it is not installed);
-- ``pardiso``: MKL's PARDISO Cholesky (pypardiso; skipped where it is not installed).
+- ``pardiso``: MKL's PARDISO Cholesky (pypardiso; skipped where it is not installed);
+- ``cholmod``: SuiteSparse's CHOLMOD, supernodal, its default orderings
+  (``sksparse.cholmod.cholesky``; scikit-sparse, built against libsuitesparse-dev);
+- ``mumps``: MUMPS's serial Cholesky (SPD) through petsc4py, KSP PREONLY with PC
+  CHOLESKY, ICNTL defaults (``scripts/install_petsc.sh``).
 
 Each row gives the median factorisation time over ``--repeats``, the fill (L + U
-entries, SuperLU only), and the relative residual of one solve with a random load.
+entries for SuperLU, L's for CHOLMOD and MUMPS, none for PARDISO), and the relative
+residual of one solve with a random load. CHOLMOD and MUMPS use the system's
+libblas.so.3 (Debian's alternatives: reference BLAS, or OpenBLAS where installed).
 """
 
 from __future__ import annotations
@@ -33,7 +39,15 @@ import scipy.sparse.linalg as spl
 
 DEFAULT_OUT = Path(__file__).resolve().parent / "results" / "factorisation.json"
 NUS = (0.0, 0.3, 0.49)
-METHODS = ("superlu-mmd", "superlu-colamd", "superlu-nd", "pardiso")
+# PARDISO last in each round: MKL, once loaded, lends its BLAS to libraries that bind
+# theirs later, and CHOLMOD and MUMPS would then run on MKL's instead of libblas.so.3
+METHODS = ("superlu-mmd", "superlu-colamd", "superlu-nd", "cholmod", "mumps", "pardiso")
+NEEDS = {
+    "superlu-nd": "pymetis",
+    "pardiso": "pypardiso",
+    "cholmod": "sksparse",
+    "mumps": "petsc4py",
+}
 
 
 def bending_system(spacing: float, nu: float) -> tuple[sp.csr_matrix, np.ndarray]:
@@ -60,8 +74,34 @@ def nested_dissection(K: sp.csr_matrix, dofs: np.ndarray) -> np.ndarray:
     return np.argsort(np.asarray(iperm)[particle], kind="stable")
 
 
+def mumps(K: sp.csr_matrix):
+    """(solve, fill) of MUMPS's Cholesky through PETSc: KSP PREONLY, PC CHOLESKY."""
+    from petsc4py import PETSc
+
+    i = PETSc.IntType
+    A = PETSc.Mat().createAIJ(
+        K.shape, csr=(K.indptr.astype(i), K.indices.astype(i), K.data), comm=PETSc.COMM_SELF
+    )
+    A.setOption(PETSc.Mat.Option.SPD, True)  # MUMPS's SYM = 1
+    ksp = PETSc.KSP().create(PETSc.COMM_SELF)
+    ksp.setOperators(A)
+    ksp.setType("preonly")
+    ksp.getPC().setType("cholesky")
+    ksp.getPC().setFactorSolverType("mumps")
+    ksp.setUp()
+    x, y = A.createVecs()
+
+    def solve(b):
+        y.setArray(b)
+        ksp.solve(y, x)
+        return x.getArray().copy()
+
+    fill = ksp.getPC().getFactorMatrix().getMumpsInfog(29)  # < 0: millions
+    return solve, fill if fill >= 0 else -fill * 10**6
+
+
 def factorise(method: str, K: sp.csr_matrix, dofs: np.ndarray):
-    """(solve function, fill or None) of one method."""
+    """(solve function, fill) of one method; fill is a count, None, or a function giving it."""
     kw = {"diag_pivot_thresh": 0.0, "options": {"SymmetricMode": True}}
     if method == "superlu-mmd":
         lu = spl.splu(K.tocsc(), permc_spec="MMD_AT_PLUS_A", **kw)
@@ -77,6 +117,13 @@ def factorise(method: str, K: sp.csr_matrix, dofs: np.ndarray):
             return x
 
         return solve, lu.L.nnz + lu.U.nnz
+    elif method == "cholmod":
+        from sksparse.cholmod import cholesky
+
+        f = cholesky(K.tocsc())
+        return f.solve_A, lambda: f.L().nnz  # counted after the timing
+    elif method == "mumps":
+        return mumps(K)
     else:
         from staticdem.solve.direct import Pardiso
 
@@ -86,8 +133,11 @@ def factorise(method: str, K: sp.csr_matrix, dofs: np.ndarray):
 
 
 def available(method: str) -> bool:
-    need = {"superlu-nd": "pymetis", "pardiso": "pypardiso"}.get(method)
-    return need is None or importlib.util.find_spec(need) is not None
+    need = NEEDS.get(method)
+    if need is None or importlib.util.find_spec(need) is not None:
+        return True
+    print(f"skipping {method}: {need} is not installed", flush=True)
+    return False
 
 
 def measure(spacing: float, methods, repeats: int) -> list[dict]:
@@ -104,7 +154,7 @@ def measure(spacing: float, methods, repeats: int) -> list[dict]:
                 times[m].append(time.perf_counter() - t0)
                 x = solve(b)
                 out[m] = {
-                    "fill": fill,
+                    "fill": fill() if callable(fill) else fill,
                     "residual": float(np.linalg.norm(K @ x - b) / np.linalg.norm(b)),
                 }
         for m in methods:
@@ -130,7 +180,7 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--out", type=Path, default=DEFAULT_OUT)
     args = parser.parse_args()
-    methods = [m for m in args.methods if available(m)]
+    methods = [m for m in METHODS if m in args.methods and available(m)]
     rows = [r for s in args.spacings for r in measure(s, methods, args.repeats)]
     from staticdem.post.io import write_json
 
