@@ -176,3 +176,26 @@ def test_a_cell_cut_in_two_by_a_notch_is_refused():
     pts = pts[domain.contains(pts, 1e-3)]
     with pytest.raises(GeometryError, match=r"cuts the cell of seed .* in two"):
         tessellate(pts, domain)
+
+
+@pytest.mark.parametrize(
+    ("name", "offset"),
+    [("circle", 1e4), ("circle", 1e9), ("circular hole", 1e4), ("L", 1e4), ("L", 1e6)],
+)
+def test_a_plate_far_from_the_origin_gets_the_same_cells(name, offset):
+    # a unit circle at 1e4 with cells of 0.03 failed its tiling check (the shoelace sum
+    # about the origin lost the domain's area), and at 1e9 in absolute coordinates; a
+    # clipped outline (holes, non-convex) is still clipped in absolute coordinates
+    if name == "circle":
+        domain, spacing = Domain2D.build(circle_polygon([0.0, 0.0], 1.0, 0.03125)), 0.03125
+    else:
+        domain, spacing = domains()[name]
+    seeds = seeds_in(domain, spacing, "jittered")
+    near = tessellate(seeds, domain)
+    shift = np.array([offset, -3.0 * offset])
+    moved = Domain2D.build(domain.outline + shift, [h + shift for h in domain.holes])
+    far = tessellate(seeds + shift, moved)
+    assert len(far.edges) == len(near.edges)
+    rounding = 10 * np.finfo(float).eps * 3.0 * offset  # of the shifted coordinates
+    np.testing.assert_allclose(far.areas, near.areas, rtol=100 * rounding / spacing)
+    np.testing.assert_allclose(far.centroids - shift, near.centroids, atol=10 * rounding)

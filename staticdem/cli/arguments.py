@@ -328,10 +328,11 @@ def _running(run) -> None:
     )
     run.add_argument(
         "--repeats",
-        type=positive_int,
+        type=bounded_int(1, 100),
         default=1,
-        help="time each run up to this many times and keep its fastest (a run over "
-        f"{REPEAT_BELOW_SECONDS:g} s once); default 1",
+        help="time each run up to this many times (1 to 100) and keep its fastest (a run "
+        f"over {REPEAT_BELOW_SECONDS:g} s once; recorded runs are not timed again without "
+        "--redo); default 1",
     )
     run.add_argument("--redo", action="store_true", help="rerun runs already recorded")
     run.add_argument("--retry-failed", action="store_true", help="rerun failed runs")

@@ -8,8 +8,11 @@ from staticdem.errors import GeometryError
 
 
 def polygon_area(polygon: np.ndarray) -> float:
-    """Signed area of a polygon given as (k, 2) vertices (positive counter-clockwise)."""
-    x, y = polygon[:, 0], polygon[:, 1]
+    """Signed area of a polygon given as (k, 2) vertices (positive counter-clockwise).
+
+    The shoelace sum is taken about the first vertex: about the origin, a unit square
+    at 1e9 cancelled to no area."""
+    x, y = (polygon - polygon[0]).T
     return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
 
 

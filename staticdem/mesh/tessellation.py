@@ -291,9 +291,13 @@ def voronoi_2d(seeds, polygon, engine: str = "delaunay") -> Tessellation2D:
     """
     seeds = np.asarray(seeds, dtype=float)
     poly = as_convex_polygon(polygon)
-    normals, offsets = halfplanes(poly)
     domain_area = polygon_area(poly)
-    spacing = check_seeds(seeds, normals, offsets, 2, domain_area)
+    spacing = check_seeds(seeds, *halfplanes(poly), 2, domain_area)
+    # the cells are built near the origin (:func:`near_origin`): a unit circle at 1e9
+    # with cells of 0.03 tiles there, not in absolute coordinates
+    shift = near_origin(poly.min(axis=0), poly.max(axis=0))
+    poly, local = poly - shift, seeds - shift
+    normals, offsets = halfplanes(poly)
     sides = functools.partial(
         _try_voronoi_2d, segments=(poly, np.roll(poly, -1, axis=0)), ridges_of=ENGINES_2D[engine]
     )
@@ -301,10 +305,10 @@ def voronoi_2d(seeds, polygon, engine: str = "delaunay") -> Tessellation2D:
     # every nearby side, and a cell reaches the boundary only within about a spacing
     cutoffs = MIRROR_CUTOFFS if len(poly) <= 16 else np.concatenate([[2.0], MIRROR_CUTOFFS])
     for cutoff in cutoffs * spacing:
-        tess = _attempt(sides, seeds, normals, offsets, cutoff)
+        tess = _attempt(sides, local, normals, offsets, cutoff)
         if tess is not None and abs(tess.areas.sum() - domain_area) <= 1e-9 * domain_area:
             warn_dropped(tess.n_dropped)
-            return tess
+            return replace(tess, seeds=seeds, vertices=tess.vertices + shift)
     raise GeometryError("seeds: the clipped Voronoi cells do not tile the domain")
 
 
