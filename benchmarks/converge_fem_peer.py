@@ -12,7 +12,7 @@ The same as
 unrelaxed jittered seeds with conforming rings, 469 to 123 486 particles; the peer's
 kappa is 2/3 too, on 314 to 1 181 186 DOFs; both factorise with staticdem's direct
 solver, PARDISO where pypardiso is installed; every run's time is the fastest of
-three, whole run including the mesh). About 15 minutes on 2 cores. Then, per case and
+three, whole run including the mesh). About 6 minutes on 2 cores. Then, per case and
 target (1 %, 0.1 %, 0.01 % of eq. 44), the time of the cheapest DEM run that holds it
 from its level on, the peer's, and their ratio, printed and written to
 DIR/acceptance.json.
@@ -27,6 +27,8 @@ from pathlib import Path
 
 from converge_table1 import run
 
+from staticdem.studies.converge.analysis import TARGETS
+
 ARGS = [
     "--table1",
     "--model", "consistent",
@@ -40,7 +42,6 @@ ARGS = [
     "--fem-solver", "direct",
     "--repeats", "3",
 ]  # fmt: skip
-TARGETS = (1e-2, 1e-3, 1e-4)
 
 
 def acceptance(study: str) -> list[dict]:
